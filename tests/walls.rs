@@ -134,3 +134,94 @@ fn formula_motion_matches_the_named_sinusoid() {
         );
     }
 }
+
+/// Work done on the fluid by the pressure of the box's ghosts (J/m) and the largest kinetic
+/// energy of the fluid (J/m) over `t_end` (s): the tank of `cases/floating_rest_fixed.ron`
+/// deepened to 0.8 m of water at rest, with its fixed box 0.4 m × 0.2 m moved down to
+/// y ∈ [0.3, 0.5] m (0.3 m under the surface, 0.3 m above the floor), at D/Δx = 10, under the
+/// ghost divergence velocity `divergence` (`numerics.ghost_divergence`).
+fn submerged_box_work(divergence: &str, t_end: f64) -> (f64, f64) {
+    let text = std::fs::read_to_string(workspace().join("cases/floating_rest_fixed.ron")).unwrap();
+    let mut text = text;
+    for (from, to) in [
+        ("\"depth\": 0.4", "\"depth\": 0.8"),
+        ("max: (1.6, 0.4))]", "max: (1.6, 0.8))]"),
+        ("inner_max: (1.6, 0.8)", "inner_max: (1.6, 1.2)"),
+        ("(2.1, 1.2)", "(2.1, 1.6)"),
+    ] {
+        assert!(
+            text.contains(from),
+            "cases/floating_rest_fixed.ron changed: update this test"
+        );
+        text = text.replace(from, to);
+    }
+    let mut case = Case::from_ron_str(&text, "submerged-box-test").unwrap();
+    case.set("resolution", "10").unwrap();
+    case.set("numerics.ghost_divergence", divergence).unwrap();
+    case.set("output.energy", "0.05").unwrap();
+    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
+    let mut kinetic: f64 = 0.0;
+    while sim.time() < t_end - 1e-12 {
+        let t = (sim.time() + 0.05).min(t_end);
+        sim.advance_to(t).unwrap();
+        let row = sim.energy_row().unwrap().unwrap();
+        kinetic = kinetic.max(row.kinetic);
+        assert_eq!(sim.particles_inside_walls(), 0, "t = {}", sim.time());
+    }
+    let row = sim.energy_row().unwrap().unwrap();
+    (row.ghost_integrals[1][0], kinetic)
+}
+
+/// A motionless solid does no work: a fixed box fully submerged in a tank at rest must not
+/// feed the water. With SPEC §4's mirrored divergence velocity on the box (`Mirror`, what
+/// `Auto` gives a fixed solid) its ghosts pump energy into the water (measured over 2.5 s:
+/// +5.0 J/m of work, E_K up to 0.71 J/m, growing to +48 J/m by 7 s); with the wall velocity
+/// (`Wall`, what `Auto` gives a rigid body) they do not (−0.05 J/m, E_K ≤ 0.07 J/m, the
+/// tank's own lattice relaxation). The mirror's run is the check that the test can fail.
+#[test]
+fn fixed_submerged_box_does_no_work_on_still_water() {
+    let (work, kinetic) = submerged_box_work("Wall", 2.5);
+    // Scale: ρ0 g D³ with the box height D = 0.2 m (78.5 J/m).
+    let scale = 1000.0 * 9.81 * 0.2f64.powi(3);
+    eprintln!("submerged box, Wall: work of its ghosts {work:.3e} J/m, max E_K {kinetic:.3e} J/m");
+    assert!(
+        work < 5e-3 * scale,
+        "the box's ghosts did {work} J/m of work"
+    );
+    assert!(kinetic < 2e-3 * scale, "max kinetic energy {kinetic} J/m");
+}
+
+/// `numerics.ghost_divergence: Auto` gives the wall velocity to a rigid body and SPEC §4's
+/// mirror to every other solid; a solid's own `ghost_divergence` and the global `Mirror` /
+/// `Wall` override it.
+#[test]
+fn ghost_divergence_resolves_by_the_solids_role() {
+    use marea_boundary::DivergenceMirror::{Mirror, Wall};
+    let text = std::fs::read_to_string(workspace().join("cases/floating_rest.ron")).unwrap();
+    let mut case = Case::from_ron_str(&text, "divergence-test").unwrap();
+    case.set("resolution", "10").unwrap();
+    assert!(case.solids[1].body.is_some());
+    assert_eq!(
+        (case.solid_divergence(0), case.solid_divergence(1)),
+        (Mirror, Wall)
+    );
+    let sim = Simulation::new(case.clone().build().unwrap(), false).unwrap();
+    let walls = sim.walls().unwrap();
+    assert_eq!(walls.solids()[0].divergence, Mirror);
+    assert_eq!(walls.solids()[1].divergence, Wall);
+    case.set("numerics.ghost_divergence", "Mirror").unwrap();
+    assert_eq!(
+        (case.solid_divergence(0), case.solid_divergence(1)),
+        (Mirror, Mirror)
+    );
+    case.solids[0].ghost_divergence = Some(marea_case::GhostDivergence::Wall);
+    assert_eq!(
+        (case.solid_divergence(0), case.solid_divergence(1)),
+        (Wall, Mirror)
+    );
+    case.set("numerics.ghost_divergence", "Auto").unwrap();
+    assert_eq!(
+        (case.solid_divergence(0), case.solid_divergence(1)),
+        (Wall, Wall)
+    );
+}

@@ -8,7 +8,15 @@
 
 use nalgebra::Vector2;
 
-/// The ghost velocity used in the continuity equation (the divergence term).
+/// The ghost velocity used in the continuity equation (the divergence term), chosen per
+/// solid ([`crate::Walls::set_solid_divergence`]).
+///
+/// Energy: where the ghosts are exact images of fluid particles through a flat face, the De
+/// Leffe velocity makes the ghost terms of the continuity and momentum equations cancel pair
+/// by pair in the energy balance (pair (i, s) against the image pair (j, i′)), so a
+/// motionless wall does no work; the wall velocity does not have that property. Measured,
+/// the mirror is stable along a tank's walls but makes an immersed body's ghosts pump energy
+/// into still water (see [`DivergenceMirror::Wall`]), and the wall velocity does not.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum DivergenceMirror {
     /// SPEC §4 item 3 (De Leffe et al. 2011): u_s = u_B + w*_τ − w*_n, the normal part of the
@@ -16,9 +24,13 @@ pub enum DivergenceMirror {
     #[default]
     Mirror,
     /// u_s = u_B, the wall's own velocity (as the dummy particles of Adami, Hu & Adams 2012,
-    /// J. Comput. Phys. 231). Beyond the thesis: measured, the mirror makes a body's ghosts
-    /// pump energy into still water (a fixed submerged box at D/Δx = 10: +2.7 J/m in 3 s,
-    /// 0.39 m/s), the wall velocity does not (−0.02 J/m, 0.026 m/s, as a tank alone).
+    /// J. Comput. Phys. 231). Beyond the thesis. Measured at D/Δx = 10 over 50 √(D/g), a box
+    /// 2D × D held fixed in a tank of water at rest (the tank keeping the mirror): the box's
+    /// ghosts do +1.36 J/m of work on the water with the mirror (E_K 0.45 J/m, 0.22 m/s at
+    /// its bottom corners) and +0.014 J/m with the wall velocity (E_K 0.023 J/m, as the tank
+    /// alone); fully submerged 0.3 m deep, +48 J/m against −0.06 J/m. Along a tank's walls
+    /// the wall velocity misses the tangential divergence: the dam break's wall-pressure
+    /// plateau error rises from 2.5 % to 27 % at H/Δx = 25.
     Wall,
 }
 

@@ -41,6 +41,9 @@ pub struct WallSolid {
     pub gamma_solid: Vec<f64>,
     /// Wall condition of the viscous mirror.
     pub slip: SlipCondition,
+    /// The ghost velocity of the continuity equation for this solid (see
+    /// [`crate::DivergenceMirror`]).
+    pub divergence: crate::DivergenceMirror,
     /// Motion.
     pub motion: Motion,
     /// Reference point of the torque, in the solid's frame (m).
@@ -108,10 +111,21 @@ impl Walls {
         self.contact = on;
     }
 
-    /// The ghost velocity of the continuity equation for every solid (default
-    /// [`crate::DivergenceMirror::Mirror`], SPEC §4).
+    /// The ghost velocity of the continuity equation for every solid, those already added
+    /// and those added later (default [`crate::DivergenceMirror::Mirror`], SPEC §4).
     pub fn set_divergence_mirror(&mut self, d: crate::DivergenceMirror) {
         self.params.divergence = d;
+        for s in &mut self.solids {
+            s.divergence = d;
+        }
+    }
+
+    /// The ghost velocity of the continuity equation for solid `b` only.
+    ///
+    /// # Panics
+    /// If there is no solid `b`.
+    pub fn set_solid_divergence(&mut self, b: usize, d: crate::DivergenceMirror) {
+        self.solids[b].divergence = d;
     }
 
     /// Adds a solid: generates its ghosts on the lattice anchored at `lattice_origin` (the
@@ -170,6 +184,7 @@ impl Walls {
             ghosts,
             gamma_solid,
             slip,
+            divergence: self.params.divergence,
             motion,
             reference,
             radius,
@@ -319,6 +334,7 @@ impl Walls {
             let normal = frame.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]);
             let params = MirrorParams {
                 slip: s.slip,
+                divergence: s.divergence,
                 ..self.params
             };
             let st = ghost_state(

@@ -420,10 +420,6 @@ impl Prepared {
         } else {
             let mut w = marea_boundary::Walls::new(fluid.config());
             w.set_contact(case.numerics.wall_contact);
-            w.set_divergence_mirror(match case.numerics.ghost_divergence {
-                crate::schema::GhostDivergence::Mirror => marea_boundary::DivergenceMirror::Mirror,
-                crate::schema::GhostDivergence::Wall => marea_boundary::DivergenceMirror::Wall,
-            });
             let origin = nalgebra::Point2::new(self.lattice_origin[0], self.lattice_origin[1]);
             for (k, s) in self.solids.into_iter().enumerate() {
                 if let Some((body, start, law)) = s.body.clone() {
@@ -439,7 +435,8 @@ impl Prepared {
                     crate::WallCondition::NoSlip => marea_boundary::SlipCondition::NoSlip,
                     crate::WallCondition::FreeSlip => marea_boundary::SlipCondition::FreeSlip,
                 };
-                w.add(&s.name, s.solid, slip, s.motion, s.reference, origin)
+                let b = w
+                    .add(&s.name, s.solid, slip, s.motion, s.reference, origin)
                     .map_err(|e| {
                         crate::error::invalid(
                             &case.origin,
@@ -449,6 +446,7 @@ impl Prepared {
                             "check the shape's size against Δx",
                         )
                     })?;
+                w.set_solid_divergence(b, divergence_of(case, k));
             }
             Some(w)
         };
@@ -495,5 +493,34 @@ impl Prepared {
             gauges: case.gauges.clone(),
             probe_references: self.probe_references,
         })
+    }
+}
+
+impl Case {
+    /// The ghost velocity of the continuity equation for solid `k` (index in `solids`):
+    /// its own `ghost_divergence`, else `numerics.ghost_divergence`; `Auto` resolves by the
+    /// solid's role (the wall velocity for a rigid body, SPEC §4's mirror for every other
+    /// solid; see `schema::GhostDivergence::Auto`).
+    ///
+    /// # Panics
+    /// If there is no solid `k`.
+    pub fn solid_divergence(&self, k: usize) -> marea_boundary::DivergenceMirror {
+        divergence_of(self, k)
+    }
+}
+
+fn divergence_of(case: &Case, k: usize) -> marea_boundary::DivergenceMirror {
+    use crate::schema::GhostDivergence;
+    use marea_boundary::DivergenceMirror;
+    let solid = &case.solids[k];
+    let choice = match solid.ghost_divergence {
+        Some(GhostDivergence::Auto) | None => case.numerics.ghost_divergence,
+        Some(d) => d,
+    };
+    match choice {
+        GhostDivergence::Mirror => DivergenceMirror::Mirror,
+        GhostDivergence::Wall => DivergenceMirror::Wall,
+        GhostDivergence::Auto if solid.body.is_some() => DivergenceMirror::Wall,
+        GhostDivergence::Auto => DivergenceMirror::Mirror,
     }
 }

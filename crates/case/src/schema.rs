@@ -158,9 +158,10 @@ pub struct Numerics {
     /// it, the momentum going to the solid (see `marea_boundary::Walls::set_contact`).
     #[serde(default)]
     pub wall_contact: bool,
-    /// The ghost velocity in the continuity equation: `Mirror` (default, SPEC §4: u_B +
-    /// w*_τ − w*_n) or `Wall` (u_B, beyond the thesis; see
-    /// `marea_boundary::DivergenceMirror`).
+    /// The ghost velocity in the continuity equation: `Auto` (default: the wall velocity u_B
+    /// for rigid bodies, SPEC §4's mirror u_B + w*_τ − w*_n for every other solid), `Mirror`
+    /// or `Wall` for all solids; a solid's own `ghost_divergence` overrides it. See
+    /// `marea_boundary::DivergenceMirror`.
     #[serde(default)]
     pub ghost_divergence: GhostDivergence,
 }
@@ -168,8 +169,13 @@ pub struct Numerics {
 /// The ghost velocity in the continuity equation (see `marea_boundary::DivergenceMirror`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum GhostDivergence {
-    /// u_s = u_B + w*_τ − w*_n (SPEC §4 item 3, De Leffe et al. 2011).
+    /// By the solid's role: `Wall` for a rigid body (`body: Some(..)`), whose ghosts pump
+    /// energy into the fluid with the mirror and so drive a floating body at rest into roll
+    /// and drift; `Mirror` for every other solid (walls, tanks, prescribed paddles, fixed
+    /// obstacles: SPEC §4). Beyond the thesis.
     #[default]
+    Auto,
+    /// u_s = u_B + w*_τ − w*_n (SPEC §4 item 3, De Leffe et al. 2011).
     Mirror,
     /// u_s = u_B, the wall's velocity (Adami et al. 2012).
     Wall,
@@ -353,6 +359,10 @@ pub struct SolidSpec {
     /// the solid follows `motion`. A body's `motion` must stay `Fixed`.
     #[serde(default)]
     pub body: Option<BodySpec>,
+    /// The ghost velocity in the continuity equation for this solid; `None` (default):
+    /// `numerics.ghost_divergence`.
+    #[serde(default)]
+    pub ghost_divergence: Option<GhostDivergence>,
 }
 
 /// A rigid body (SPEC §6): mass, degrees of freedom, initial velocity, springs, internal

@@ -118,9 +118,10 @@ impl Case {
             }
             "numerics.ghost_divergence" => {
                 self.numerics.ghost_divergence = match value {
+                    "Auto" => crate::schema::GhostDivergence::Auto,
                     "Mirror" => crate::schema::GhostDivergence::Mirror,
                     "Wall" => crate::schema::GhostDivergence::Wall,
-                    _ => return Err(bad("Mirror or Wall")),
+                    _ => return Err(bad("Auto, Mirror or Wall")),
                 }
             }
             "output.dir" => {

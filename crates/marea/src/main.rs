@@ -96,6 +96,15 @@ fn real_main() -> Result<()> {
             println!("  c0          {:.6e} m/s", d.c0);
             println!("  Δt          {:.6e} s (limited by {})", d.dt, d.dt_limit);
             println!("  particles   {}", d.particles);
+            if !c.solids.is_empty() {
+                let list: Vec<String> = (0..c.solids.len())
+                    .map(|k| format!("{} ({:?})", c.solids[k].name, c.solid_divergence(k)))
+                    .collect();
+                println!(
+                    "  solids      {} (ghost velocity in the continuity equation)",
+                    list.join(", ")
+                );
+            }
             println!(
                 "  end time    {} s, about {} steps",
                 c.end_time, d.steps_estimate

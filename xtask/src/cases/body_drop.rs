@@ -460,15 +460,16 @@ impl ValidationCase for BodyDrop {
     fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
         &[(
             "draft_rel_error",
-            "quick tier (D/Δx = 12, 2.6 s): 3.4 %: the hull has not settled over the last \
-             heave period (a trough of 0.087 m at 2.1 s after a crest of 0.106 m; at 2.6 s \
-             d ≈ d_eq and no void is left next to the hull). The likely cause is the slow filling \
-             of the voids the impact leaves under the notch roof: a void thinner than the kernel \
-             support against a wall is not seen by the ghost pressure. With the dashpots doubled \
-             (gentler impact) a void of 1.0e-3 m²/m (3.4 mm of draft) stayed to the end: 6.5 %; \
-             an earlier uniform-density variant gave 6.5 % at D/Δx = 10 (void 1.6e-3 m²/m) and \
-             0.02 % at D/Δx = 14 (notch filled). Open investigation: voids in pockets under \
-             downward-facing walls (ghost boundary); `void_area_near_hull` reports the void.",
+            "quick tier (D/Δx = 12, 2.6 s): 4.0 % (3.4 % with SPEC §4's mirror on the hull, \
+             before numerics.ghost_divergence = Auto gave a body the wall velocity), the hull \
+             still heaving (crest 0.106 m at 1.6 s, trough 0.087 m at 2.05 s) and a void of \
+             7.9e-4 m²/m next to it (2.6 mm of draft); full tier (D/Δx = 20, 4 s): 1.8 % (1.1 % \
+             against the measured water level), a void of 7.5e-4 m²/m (2.5 mm of draft) left \
+             under the notch roof, where the particles stay about one Δx below the roof. The \
+             void explains the miss at 20: the hull floats high by what the void displaces. \
+             Open investigation: a gap next to a wall that faces down (or any wall: see the \
+             initial-gap finding of heave_decay) is not closed by the ghost pressure; \
+             `void_area_near_hull` reports it.",
         )]
     }
 

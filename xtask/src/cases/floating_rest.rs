@@ -14,6 +14,13 @@
 //!
 //! The full tier runs the case's 50 √(D/g) at D/Δx ∈ {20, 40}; the quick tier 20 √(D/g) at
 //! D/Δx = 10 (≈ 30 s).
+//!
+//! The box is a rigid body, so `numerics.ghost_divergence: Auto` gives its ghosts the wall
+//! velocity in the continuity equation. With SPEC §4's mirror instead
+//! (`--set numerics.ghost_divergence=Mirror`) the box's ghosts pump energy into the water and
+//! the box misses the hard case at D/Δx = 20 over 50 √(D/g): roll 1.65°, drift 3.1 Δx (with
+//! the default: roll 0.033°, drift 0.14 Δx, draft error 0.15 %); see the README,
+//! `numerics.ghost_divergence`.
 
 use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, Style};
@@ -43,32 +50,6 @@ impl ValidationCase for FloatingRest {
 
     fn error_metrics(&self) -> &'static [&'static str] {
         &["draft_rel_error"]
-    }
-
-    fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
-        &[
-            (
-                "max_roll_deg",
-                "full tier, D/Δx = 20 over 50 √(D/g): 1.65° (draft 0.013 %, 0 inside; the quick \
-                 tier's 20 √(D/g) at 10 passes with 0.15°) — the roll grows from 0.05° at \
-                 10 √(D/g) to 0.7° at 35 and 1.6° at 50, fed by spurious flow at the box's \
-                 bottom corners: with the box FIXED at D/Δx = 10 its ghosts still do +1.33 J/m of \
-                 pressure work on still water in 7 s (E_K 0.44 J/m, 0.2 m/s at the corner; \
-                 +4.0 J/m with δ = 0, +7.7 J/m with 45° chamfers, +9.5 J/m fully submerged; a \
-                 fixed ball piercing the surface +0.39 J/m) — open: the ghost interface of a \
-                 body is not energy-neutral, worst at convex corners \
-                 (cases/floating_rest_fixed.ron); the cause is SPEC §4's mirrored ghost \
-                 velocity in the continuity equation: with numerics.ghost_divergence = Wall \
-                 this run gives roll 0.031° and drift 0.08 Δx, but Wall is not the default (it \
-                 raises the dam break's plateau error from 2.5 % to 27 %)",
-            ),
-            (
-                "drift_over_dx",
-                "full tier, D/Δx = 20 over 50 √(D/g): 3.1 Δx, accelerating after 33 √(D/g) with \
-                 the growing roll — same cause as max_roll_deg (spurious flow from the box's \
-                 convex corners)",
-            ),
-        ]
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {

@@ -29,9 +29,12 @@
 //! exchanged (the fluid's normalising energy plus the body's |ΔE| and |W_fluid|) must stay
 //! below 1e-3 at every sample. The interface term (the ghosts' work on the fluid plus the
 //! fluid's work on the body: zero for a lossless interface, positive when the fluid receives
-//! more energy than the body gives up) is reported as a share of the body's energy lost
-//! (measured +0.24 at D/Δx = 10 and +0.36 at 20: the ghost interface makes energy; see
-//! `cases/floating_rest_fixed.ron`).
+//! more energy than the body gives up) is reported as a share of the body's energy lost.
+//! With the default `numerics.ghost_divergence: Auto` (the wall velocity for the body's
+//! ghosts) it is −0.2 % at D/Δx = 20; with SPEC §4's mirror on the body it was +0.24 at
+//! D/Δx = 10 and +0.36 at 20 (the mirror's interface makes energy, README), and the mirror's
+//! ζ (+9 % against linear theory at 10, +10 % at 20) was flattered by it: with the default,
+//! T_d +1.6 % and ζ +21 % at 10, +1.6 % and +22 % at 20.
 //!
 //! Also reported: the mean G_y of the last period against Archimedes' equilibrium (the water
 //! level raised by the displaced area in the closed tank). The full tier runs D/Δx ∈ {20,
