@@ -48,6 +48,32 @@ impl Metric {
         }
     }
 
+    /// `particles_inside_walls`: the largest number of fluid particles found inside a solid
+    /// over the samples, gated at zero (the count is an integer; `< 0.5` means none).
+    pub fn particles_inside_walls(count: usize) -> Self {
+        Self::gated(
+            "particles_inside_walls",
+            count as f64,
+            Some(0.0),
+            Some(0.5),
+            Bound::Below,
+            "",
+        )
+    }
+
+    /// `residual_fluid_body_max`: the largest relative residual of the fluid + bodies energy
+    /// budget over the samples (`marea::SystemBudget`), gated at CASES.md §C's 10⁻³.
+    pub fn residual_fluid_body_max(value: f64) -> Self {
+        Self::gated(
+            "residual_fluid_body_max",
+            value,
+            Some(0.0),
+            Some(1e-3),
+            Bound::Below,
+            "",
+        )
+    }
+
     /// A metric gated by `tolerance` (None: reported only) on the side `bound`.
     pub fn gated(
         name: &str,

@@ -446,7 +446,7 @@ impl Prepared {
                             "check the shape's size against Δx",
                         )
                     })?;
-                w.set_solid_divergence(b, divergence_of(case, k));
+                w.set_solid_divergence(b, case.solid_divergence(k));
             }
             Some(w)
         };
@@ -505,22 +505,18 @@ impl Case {
     /// # Panics
     /// If there is no solid `k`.
     pub fn solid_divergence(&self, k: usize) -> marea_boundary::DivergenceMirror {
-        divergence_of(self, k)
-    }
-}
-
-fn divergence_of(case: &Case, k: usize) -> marea_boundary::DivergenceMirror {
-    use crate::schema::GhostDivergence;
-    use marea_boundary::DivergenceMirror;
-    let solid = &case.solids[k];
-    let choice = match solid.ghost_divergence {
-        Some(GhostDivergence::Auto) | None => case.numerics.ghost_divergence,
-        Some(d) => d,
-    };
-    match choice {
-        GhostDivergence::Mirror => DivergenceMirror::Mirror,
-        GhostDivergence::Wall => DivergenceMirror::Wall,
-        GhostDivergence::Auto if solid.body.is_some() => DivergenceMirror::Wall,
-        GhostDivergence::Auto => DivergenceMirror::Mirror,
+        use crate::schema::GhostDivergence;
+        use marea_boundary::DivergenceMirror;
+        let solid = &self.solids[k];
+        let choice = match solid.ghost_divergence {
+            Some(GhostDivergence::Auto) | None => self.numerics.ghost_divergence,
+            Some(d) => d,
+        };
+        match choice {
+            GhostDivergence::Mirror => DivergenceMirror::Mirror,
+            GhostDivergence::Wall => DivergenceMirror::Wall,
+            GhostDivergence::Auto if solid.body.is_some() => DivergenceMirror::Wall,
+            GhostDivergence::Auto => DivergenceMirror::Mirror,
+        }
     }
 }

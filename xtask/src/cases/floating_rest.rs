@@ -119,14 +119,7 @@ impl ValidationCase for FloatingRest {
             ),
             Metric::report("max_heave_over_d", max_heave, Some(0.0), ""),
             Metric::report("end_time_over_sqrt_d_g", end / t_ref, None, ""),
-            Metric::gated(
-                "particles_inside_walls",
-                inside as f64,
-                Some(0.0),
-                Some(0.5),
-                Bound::Below,
-                "",
-            ),
+            Metric::particles_inside_walls(inside),
         ];
         run.series.insert("heave".into(), heave);
         run.series.insert("roll".into(), roll);

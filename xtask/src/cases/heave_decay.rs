@@ -58,8 +58,6 @@ pub struct HeaveDecay;
 const PERIOD_GATE: f64 = 0.05;
 /// Damping-ratio gate against linear theory (module doc).
 const ZETA_GATE: f64 = 0.25;
-/// Budget gate (CASES.md §C).
-const RESIDUAL_GATE: f64 = 1e-3;
 
 /// Linear heave decay of a body of mass `m` (kg/m), waterplane stiffness `c` (N/m²), from a
 /// table of `(ω, a33, b33)` rows: `(ω_n, ζ, T_d)`. `None` if ω²(m + a33) − c does not change
@@ -269,14 +267,7 @@ impl ValidationCase for HeaveDecay {
                 Some(0.0),
                 "",
             ),
-            Metric::gated(
-                "residual_fluid_body_max",
-                res_max,
-                Some(0.0),
-                Some(RESIDUAL_GATE),
-                Bound::Below,
-                "",
-            ),
+            Metric::residual_fluid_body_max(res_max),
             Metric::report("residual_body_max", body_res_max, Some(0.0), ""),
             Metric::report(
                 "interface_share_of_body_loss",
@@ -285,14 +276,7 @@ impl ValidationCase for HeaveDecay {
                 "",
             ),
             Metric::report("end_time_over_sqrt_d_g", end / t_ref, None, ""),
-            Metric::gated(
-                "particles_inside_walls",
-                inside as f64,
-                Some(0.0),
-                Some(0.5),
-                Bound::Below,
-                "",
-            ),
+            Metric::particles_inside_walls(inside),
         ];
         run.series.insert(
             "heave".into(),

@@ -26,8 +26,6 @@ const PRESSURE_GATE: f64 = 0.005;
 /// Gate on max |u| / √(gH) at the end (t √(g/H) = 5): CASES.md's 1e-3 "after the
 /// transient", at every resolution and both tiers.
 const SPEED_GATE: f64 = 1e-3;
-/// Gate on the number of fluid particles inside a wall (any sample): none may enter.
-const INSIDE_WALLS_GATE: f64 = 0.5;
 
 impl ValidationCase for Hydrostatic {
     fn id(&self) -> &'static str {
@@ -183,14 +181,7 @@ impl ValidationCase for Hydrostatic {
                 Some(0.0),
                 "",
             ),
-            Metric::gated(
-                "particles_inside_walls",
-                inside as f64,
-                Some(0.0),
-                Some(INSIDE_WALLS_GATE),
-                Bound::Below,
-                "",
-            ),
+            Metric::particles_inside_walls(inside),
         ];
         let t_end = s.end_time;
         run.series.insert(

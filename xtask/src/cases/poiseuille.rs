@@ -50,10 +50,6 @@ fn steady_gate(tier: Tier, divisions: u32) -> Option<f64> {
     }
 }
 
-/// Gate on the number of fluid particles inside a wall (any sample): none may enter (the
-/// count is an integer; `< 0.5` means zero).
-pub const INSIDE_WALLS_GATE: f64 = 0.5;
-
 /// Mass-weighted L2 relative error of u against `ua(y)`:
 /// `sqrt(Σ m (u − u_a)² / Σ m u_a²)`.
 pub fn l2_error(p: &Particles, ua: impl Fn(f64) -> f64) -> f64 {
@@ -184,14 +180,7 @@ pub fn channel_metrics(c: &ChannelRun, speed: &str) -> Vec<Metric> {
             "",
         ),
         Metric::report(&format!("max_abs_v_over_{speed}"), c.max_v, None, ""),
-        Metric::gated(
-            "particles_inside_walls",
-            c.inside_walls as f64,
-            Some(0.0),
-            Some(INSIDE_WALLS_GATE),
-            Bound::Below,
-            "",
-        ),
+        Metric::particles_inside_walls(c.inside_walls),
     ]);
     m
 }

@@ -22,44 +22,12 @@
 //! Both tiers run the case's 7.2 s: the quick tier at h/Δx = 10, the full tier at
 //! h/Δx ∈ {20, 40}.
 
-use super::wave_maker::{FRONT, plot_wave_case, run_wave_case};
-use crate::registry::{Plot, Run, Tier, ValidationCase};
-use std::path::Path;
+use super::wave_maker::WaveCase;
 
 /// The flap wave-maker case.
-pub struct WaveFlap;
-
-impl ValidationCase for WaveFlap {
-    fn id(&self) -> &'static str {
-        "wave_flap"
-    }
-
-    fn title(&self) -> &'static str {
-        "Flap wave maker hinged at the floor (h = 0.4 m, H = 0.0496 m, T = 1.2 s), its own \
-         solid next to a fixed tank, with a damping zone: wave height at three gauges against \
-         the target height of linear wave-maker theory (< 5 %)."
-    }
-
-    fn resolutions(&self, tier: Tier) -> Vec<u32> {
-        match tier {
-            Tier::Quick => vec![10],
-            Tier::Full => super::dam_break_tall::capped(vec![20, 40]),
-        }
-    }
-
-    fn error_metrics(&self) -> &'static [&'static str] {
-        &["height_rel_error_G2"]
-    }
-
-    fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
-        &[("height_rel_error_G3", FRONT)]
-    }
-
-    fn run(&self, _tier: Tier, divisions: u32) -> anyhow::Result<Run> {
-        run_wave_case(self.id(), divisions)
-    }
-
-    fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
-        plot_wave_case(self.id(), runs, dir)
-    }
-}
+pub const WAVE_FLAP: WaveCase = WaveCase {
+    id: "wave_flap",
+    title: "Flap wave maker hinged at the floor (h = 0.4 m, H = 0.0496 m, T = 1.2 s), its own \
+            solid next to a fixed tank, with a damping zone: wave height at three gauges \
+            against the target height of linear wave-maker theory (< 5 %).",
+};

@@ -37,8 +37,22 @@ use anyhow::Context;
 use marea_case::{MotionSpec, PaddleSpec};
 use std::path::Path;
 
+/// A wave-maker case: the piston (`cases/wave_maker.ron`, [`WAVE_MAKER`]) and the flap
+/// ([`super::wave_flap::WAVE_FLAP`]) share everything but the case file and the title.
+pub struct WaveCase {
+    /// The case id, also the name of its file in `cases/`.
+    pub id: &'static str,
+    /// The one-line description of the report.
+    pub title: &'static str,
+}
+
 /// The piston wave-maker case.
-pub struct WaveMaker;
+pub const WAVE_MAKER: WaveCase = WaveCase {
+    id: "wave_maker",
+    title: "Piston wave maker (h = 0.4 m, H = 0.0496 m, T = 1.2 s) with a damping zone: wave \
+            height at three gauges against the target height of linear wave-maker theory \
+            (< 5 %).",
+};
 
 /// Why the last gauge misses (both wave-maker cases; measured at h/Δx = 10).
 pub const FRONT: &str = "piston +7.8 %, flap +9.8 % at h/Δx = 10 (G1 +1.2 / +3.4 %, G2 \
@@ -254,14 +268,7 @@ pub fn run_wave_case(id: &str, divisions: u32) -> anyhow::Result<Run> {
         Bound::Below,
         "",
     ));
-    run.metrics.push(Metric::gated(
-        "particles_inside_walls",
-        inside as f64,
-        Some(0.0),
-        Some(0.5),
-        Bound::Below,
-        "",
-    ));
+    run.metrics.push(Metric::particles_inside_walls(inside));
     for (i, name) in names.iter().enumerate() {
         let t0 = spec.ramp + xs[i] / cg + 0.5 * period;
         let h = mean_height(&eta[i], t0, end, period);
@@ -337,14 +344,13 @@ pub fn plot_wave_case(id: &str, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<
     }])
 }
 
-impl ValidationCase for WaveMaker {
+impl ValidationCase for WaveCase {
     fn id(&self) -> &'static str {
-        "wave_maker"
+        self.id
     }
 
     fn title(&self) -> &'static str {
-        "Piston wave maker (h = 0.4 m, H = 0.0496 m, T = 1.2 s) with a damping zone: wave \
-         height at three gauges against the target height of linear wave-maker theory (< 5 %)."
+        self.title
     }
 
     fn resolutions(&self, tier: Tier) -> Vec<u32> {

@@ -24,7 +24,7 @@
 //! Full tier only (the box is 5 Δx high at Δx = 0.01 m, the coarsest meaningful run, which
 //! already takes tens of minutes here); `divisions` is the box height over Δx.
 
-use crate::metric::{Bound, Metric};
+use crate::metric::Metric;
 use crate::plot::{self, Chart, Legend, Style};
 use crate::reference::{interpolate_sorted, load_csv_pairs, shared_data_path};
 use crate::registry::{Curve, Plot, Run, Tier, ValidationCase};
@@ -119,22 +119,8 @@ impl ValidationCase for WavePacketBody {
             p.1 -= rest[0];
         }
         let mut run = s.run_record(divisions);
-        run.metrics.push(Metric::gated(
-            "particles_inside_walls",
-            inside as f64,
-            Some(0.0),
-            Some(0.5),
-            Bound::Below,
-            "",
-        ));
-        run.metrics.push(Metric::gated(
-            "residual_fluid_body_max",
-            res_max,
-            Some(0.0),
-            Some(1e-3),
-            Bound::Below,
-            "",
-        ));
+        run.metrics.push(Metric::particles_inside_walls(inside));
+        run.metrics.push(Metric::residual_fluid_body_max(res_max));
         let sims = [heave, sway, roll, p1, p2];
         for ((key, file), sim) in DATA.iter().zip(sims) {
             let data = load_csv_pairs(&shared_data_path(file))?;
