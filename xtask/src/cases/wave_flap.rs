@@ -19,7 +19,7 @@
 //! tank: < 0.5 %) and the largest spurious speed 0.087 m/s (a single tank: 0.024 m/s), with no
 //! particle inside a solid.
 //!
-//! Both tiers run the case's 7.2 s: the quick tier at h/Δx = 10, the full tier at
+//! Both tiers run the case's 10.8 s in a 10 m flume: the quick tier at h/Δx = 10, the full tier at
 //! h/Δx ∈ {20, 40}.
 
 use super::wave_maker::WaveCase;

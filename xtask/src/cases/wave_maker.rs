@@ -20,14 +20,22 @@
 //!   from the case's target height), and `stroke_height_rel_error` =
 //!   |S (H/S)_Havelock − H_target| / H_target — gate 10⁻⁶: the library's stroke makes the
 //!   target wave by this independent theory;
-//! * at each gauge, the mean crest-to-trough height of the whole periods inside the window
-//!   `[ramp + x/c_g + T/2, t_end]` (after the ramp and the arrival of the developed wave at the
-//!   group speed c_g; reflections are absorbed by the damping zone), against the case's target
-//!   height H — gate: CASES.md's 5 % at every gauge;
+//! * at each gauge, the mean crest-to-trough height of the periods of the developed wave,
+//!   against the case's target height H — gate: CASES.md's 5 % at every gauge. The periods
+//!   are whole periods `[t0 + jT, t0 + (j+1)T]` from t0 = ramp + x/c_g + T/2 (half a period
+//!   behind the developed wave's arrival at the group speed c_g) until the end of the run or
+//!   the arrival of the reflection from the absorber's start x_a, ramp/2 + (2 x_a − x)/c_g,
+//!   whichever is first ("before reflections arrive"); of those, the developed wave's are the
+//!   ones from which linear theory's own transient ([`linear_transient`], the same paddle
+//!   motion from rest) stays within 1 % of H. Its first periods behind the front overshoot (a
+//!   dispersive front, growing with the distance): they are reported as `front_height` against
+//!   the linear transient's first period, not gated (`window` and `periods` report where the
+//!   gated periods start and how many there are);
 //! * `particles_inside_walls`: the maximum over the samples — gate 0.
 //!
-//! Both tiers run the case's 7.2 s (the last gauge's window needs it): the quick tier at
-//! h/Δx = 10 (the wave height is then 1.2 Δx), the full tier at h/Δx ∈ {20, 40}.
+//! Both tiers run the case's 10.8 s in its 10 m flume (G3 at 3 m then has three developed
+//! periods before the reflection from 8 m could arrive): the quick tier at h/Δx = 10 (the wave
+//! height is then 1.2 Δx), the full tier at h/Δx ∈ {20, 40}.
 
 use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, Style};
@@ -54,19 +62,13 @@ pub const WAVE_MAKER: WaveCase = WaveCase {
             (< 5 %).",
 };
 
-/// Why the last gauge misses (both wave-maker cases; measured at h/Δx = 10).
-pub const FRONT: &str = "piston +7.8 %, flap +9.8 % at h/Δx = 10 (G1 +1.2 / +3.4 %, G2 \
-    +2.3 / +4.7 %): G3's window [ramp + x/c_g + T/2, 7.2 s] holds one period, the first one \
-    behind the wave train's dispersive front, which overshoots at every gauge (first period \
-    +6 to +10 % at G2, G3 and a G4 at 4 m; the later ones within ±4 % in a 10 m flume run to \
-    12 s). Not the damping zone: with the flume 10 m long and the zone at [8, 10] m, G3 still \
-    reads +8.0 % (piston). Open: in this 6 m flume no later window at G3 is free of the \
-    damping zone's echo (the developed wave's reflection from x = 4 m reaches G3 at 6.9 s), \
-    so measuring the developed wave there needs a longer flume or gauges nearer the paddle; \
-    the full tier was not run";
-
 /// CASES.md: wave height within 5 % of linear theory.
 const GATE: f64 = 0.05;
+
+/// A period belongs to the developed wave when linear theory's own transient
+/// ([`linear_transient`]) is within 1 % of the steady height from it on: a fifth of the gate,
+/// so that the front's overshoot is not charged to the solver.
+const DEVELOPED: f64 = 0.01;
 
 /// The stroke read from the paddle's placement against the target height: the library and
 /// this reference solve the same linear theory, to round-off and quadrature error.
@@ -113,25 +115,22 @@ pub fn havelock_transfer(kh: f64, f: impl Fn(f64) -> f64) -> f64 {
     4.0 * kh.sinh() * integral / ((2.0 * kh).sinh() + 2.0 * kh)
 }
 
-/// Mean crest-to-trough height of the whole periods of `eta` (t, η) within `[t0, t1]`.
-fn mean_height(eta: &[(f64, f64)], t0: f64, t1: f64, period: f64) -> f64 {
-    let n = ((t1 - t0) / period + 1e-9).floor() as usize;
-    if n == 0 {
-        return f64::NAN;
-    }
-    let mut sum = 0.0;
-    for k in 0..n {
-        let (a, b) = (t0 + k as f64 * period, t0 + (k + 1) as f64 * period);
-        let w: Vec<f64> = eta
-            .iter()
-            .filter(|p| p.0 >= a && p.0 <= b)
-            .map(|p| p.1)
-            .collect();
-        let mx = w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let mn = w.iter().copied().fold(f64::INFINITY, f64::min);
-        sum += mx - mn;
-    }
-    sum / n as f64
+/// Crest-to-trough height of each whole period `[t0 + kT, t0 + (k+1)T]` of `eta` (t, η)
+/// that ends by `t1`.
+fn period_heights(eta: &[(f64, f64)], t0: f64, t1: f64, period: f64) -> Vec<f64> {
+    let n = ((t1 - t0) / period + 1e-9).floor().max(0.0) as usize;
+    (0..n)
+        .map(|k| {
+            let (a, b) = (t0 + k as f64 * period, t0 + (k + 1) as f64 * period);
+            let (mx, mn) = eta
+                .iter()
+                .filter(|p| p.0 >= a && p.0 <= b)
+                .fold((f64::NEG_INFINITY, f64::INFINITY), |(mx, mn), p| {
+                    (mx.max(p.1), mn.min(p.1))
+                });
+            mx - mn
+        })
+        .collect()
 }
 
 /// The wave maker of a case file, as written there.
@@ -149,12 +148,42 @@ pub struct MakerSpec {
     pub depth: f64,
     /// Ramp (s).
     pub ramp: f64,
+    /// Where the first damping zone facing away from the paddle starts (m): the nearest place
+    /// the wave can be reflected from; `None` without one.
+    pub absorber: Option<f64>,
+}
+
+impl MakerSpec {
+    /// The paddle's horizontal displacement over its displacement at the still-water level,
+    /// as a function of s = (h + z)/h: 1 for a piston; for a flap hinged at height y_h,
+    /// (s − y_h/h)/(1 − y_h/h) above the hinge and 0 below (the fixed wall under it).
+    pub fn shape(&self, s: f64) -> f64 {
+        match self.hinge {
+            None => 1.0,
+            Some((_, yh)) => {
+                let l = yh / self.depth;
+                ((s - l) / (1.0 - l)).max(0.0)
+            }
+        }
+    }
+
+    /// The paddle's transfer function H/S at `kh` ([`havelock_transfer`] of [`Self::shape`]).
+    pub fn transfer(&self, kh: f64) -> f64 {
+        havelock_transfer(kh, |s| self.shape(s))
+    }
 }
 
 /// Reads the (single) `WaveMaker` motion of `cases/<id>.ron`.
 pub fn maker_spec(id: &str) -> anyhow::Result<MakerSpec> {
     let path = workspace_root().join("cases").join(format!("{id}.ron"));
     let case = marea_case::Case::load(&path).with_context(|| format!("loading {id}"))?;
+    let absorber = case
+        .numerics
+        .damping_zones
+        .iter()
+        .filter(|z| z.end > z.start)
+        .map(|z| z.start)
+        .reduce(f64::min);
     case.solids
         .iter()
         .find_map(|s| match &s.motion {
@@ -174,6 +203,7 @@ pub fn maker_spec(id: &str) -> anyhow::Result<MakerSpec> {
                 period: *period,
                 depth: *depth,
                 ramp: *ramp,
+                absorber,
             }),
             _ => None,
         })
@@ -192,6 +222,80 @@ fn face_at_still_water(s: &CaseSim, b: usize, x_face: f64, depth: f64, t: f64) -
     a.0 + (bb.0 - a.0) * (depth - a.1) / (bb.1 - a.1)
 }
 
+/// The linear-theory elevation of the progressive wave a paddle makes from rest (m), at
+/// distance `x` from it and the times `ts`: the paddle's velocity at the still-water level
+/// U(t) = d/dt [(S/2) r(t) sin ωt] (r the half-cosine ramp of the case), its Fourier transform
+/// Û(Ω) = ∫ U e^{iΩt} dt, and each frequency carried by the transfer function of linear
+/// wave-maker theory (Havelock 1929; Dean & Dalrymple 1991 §6.2) along k(Ω):
+///
+/// ```text
+/// η(x, t) = (1/π) Re ∫_0^∞ Û(Ω) (H/S)(Ω)/Ω · e^{i(k(Ω) x − Ω t)} dΩ
+/// ```
+///
+/// (a monochromatic U = (S/2) ω cos ωt gives η = (H/2) cos(kx − ωt)). The evanescent modes
+/// are left out (at x ≥ 2h they are below e⁻⁶ of the paddle's motion). Quadratures: U sampled
+/// every T/100 (trapezoidal rule) up to the last time asked for, t_max, then tapered off over
+/// 2T (by causality this changes nothing before t_max); Ω by the midpoint rule on (0, 4ω] in
+/// steps of 2π/(4 (t_max + 2T + x/c_g)). This is the wave train's
+/// dispersive front: its first crests overshoot the steady height (a Fresnel-integral
+/// envelope) by more the farther the gauge is.
+pub fn linear_transient(spec: &MakerSpec, stroke: f64, g: f64, x: f64, ts: &[f64]) -> Vec<f64> {
+    use std::f64::consts::PI;
+    let (period, ramp, depth) = (spec.period, spec.ramp, spec.depth);
+    let omega = 2.0 * PI / period;
+    let t_max = ts.iter().copied().fold(period, f64::max);
+    // The paddle's motion is tapered off (half-cosine, over 2T) after t_max: by causality that
+    // changes nothing up to t_max, and it keeps the signal's spectrum narrow.
+    let (t_stop, taper) = (t_max, 2.0 * period);
+    let t_signal = t_stop + taper;
+    let dt = period / 100.0;
+    let n_t = (t_signal / dt).ceil() as usize;
+    let half_cosine = |s: f64| {
+        let s = s.clamp(0.0, 1.0);
+        (0.5 * (1.0 - (PI * s).cos()), 0.5 * PI * (PI * s).sin())
+    };
+    let velocity = |t: f64| {
+        let (a, da) = half_cosine(t / ramp);
+        let (b, db) = half_cosine((t_signal - t) / taper);
+        let (r, dr) = (a * b, da / ramp * b - a * db / taper);
+        0.5 * stroke * (dr * (omega * t).sin() + r * omega * (omega * t).cos())
+    };
+    let u: Vec<f64> = (0..=n_t).map(|n| velocity(n as f64 * dt)).collect();
+    // The Ω step sets the period of the synthesis in time, 2π/dΩ: four times the signal plus
+    // its travel to x at the group speed, so that no image of the wave train reaches back.
+    let k0 = wavenumber(omega, depth, g);
+    let cg = 0.5 * omega / k0 * (1.0 + 2.0 * k0 * depth / (2.0 * k0 * depth).sinh());
+    let d_omega = 2.0 * PI / (4.0 * (t_signal + x / cg));
+    let n_omega = (4.0 * omega / d_omega).ceil() as usize;
+    // Per frequency: Û(Ω) (H/S)(Ω)/Ω dΩ/π and k(Ω).
+    let modes: Vec<(f64, f64, f64, f64)> = (0..n_omega)
+        .map(|m| {
+            let w = (m as f64 + 0.5) * d_omega;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (n, un) in u.iter().enumerate() {
+                let wt = w * n as f64 * dt;
+                let trap = if n == 0 || n == n_t { 0.5 } else { 1.0 };
+                re += trap * un * wt.cos();
+                im += trap * un * wt.sin();
+            }
+            let k = wavenumber(w, depth, g);
+            let c = spec.transfer(k * depth) / w * d_omega / PI * dt;
+            (w, k, c * re, c * im)
+        })
+        .collect();
+    ts.iter()
+        .map(|&t| {
+            modes
+                .iter()
+                .map(|&(w, k, re, im)| {
+                    let ph = k * x - w * t;
+                    re * ph.cos() - im * ph.sin()
+                })
+                .sum()
+        })
+        .collect()
+}
+
 /// Runs a wave-maker case (`wave_maker`, `wave_flap`) at `divisions` and measures it (module
 /// docs). The paddle's shape f for the reference: a piston for a `Piston`, a flap hinged at
 /// the floor for a `Flap` (f = s over a fixed wall below a hinge above the floor).
@@ -203,13 +307,7 @@ pub fn run_wave_case(id: &str, divisions: u32) -> anyhow::Result<Run> {
     let omega = 2.0 * std::f64::consts::PI / period;
     let k = wavenumber(omega, depth, g);
     let kh = k * depth;
-    let transfer = match spec.hinge {
-        None => havelock_transfer(kh, |_| 1.0),
-        Some((_, yh)) => {
-            let l = yh / depth;
-            havelock_transfer(kh, |s| ((s - l) / (1.0 - l)).max(0.0))
-        }
-    };
+    let transfer = spec.transfer(kh);
     // The paddle's stroke at the still-water level over the first period after the ramp.
     let b = s
         .sim()
@@ -269,9 +367,51 @@ pub fn run_wave_case(id: &str, divisions: u32) -> anyhow::Result<Run> {
         "",
     ));
     run.metrics.push(Metric::particles_inside_walls(inside));
+    let stroke_theory = h_target / transfer;
     for (i, name) in names.iter().enumerate() {
-        let t0 = spec.ramp + xs[i] / cg + 0.5 * period;
-        let h = mean_height(&eta[i], t0, end, period);
+        let x = xs[i];
+        // Whole periods from half a period behind the developed wave's arrival at the group
+        // speed, until the end or the reflection from the absorber's start arrives (the wave
+        // at mid-ramp travelling there and back at c_g), whichever is first.
+        let t0 = spec.ramp + x / cg + 0.5 * period;
+        let t1 = spec
+            .absorber
+            .map_or(end, |xz| end.min(0.5 * spec.ramp + (2.0 * xz - x) / cg));
+        let ts: Vec<f64> = eta[i].iter().map(|p| p.0).collect();
+        let linear: Curve = ts
+            .iter()
+            .copied()
+            .zip(linear_transient(&spec, stroke_theory, g, x, &ts))
+            .collect();
+        let sph = period_heights(&eta[i], t0, t1, period);
+        let theory = period_heights(&linear, t0, t1, period);
+        // The developed wave: the periods after which linear theory's own heights all stay
+        // within DEVELOPED of the steady height (the dispersive front has passed).
+        let first = (0..=theory.len())
+            .find(|&k| {
+                theory[k..]
+                    .iter()
+                    .all(|h| ((h - h_target) / h_target).abs() < DEVELOPED)
+            })
+            .unwrap_or(theory.len());
+        let developed = &sph[first..];
+        let h = if developed.is_empty() {
+            f64::NAN
+        } else {
+            developed.iter().sum::<f64>() / developed.len() as f64
+        };
+        run.metrics.push(Metric::report(
+            &format!("window_{name}"),
+            t0 + first as f64 * period,
+            None,
+            "s",
+        ));
+        run.metrics.push(Metric::report(
+            &format!("periods_{name}"),
+            developed.len() as f64,
+            None,
+            "",
+        ));
         run.metrics.push(Metric::report(
             &format!("height_{name}"),
             h,
@@ -286,11 +426,27 @@ pub fn run_wave_case(id: &str, divisions: u32) -> anyhow::Result<Run> {
             Bound::Below,
             "",
         ));
-        let scaled: Curve = eta[i]
-            .iter()
-            .map(|p| (p.0 / period, p.1 / (0.5 * h_target)))
-            .collect();
-        run.series.insert(format!("eta_{name}"), scaled);
+        if let (Some(&front), Some(&front_theory)) = (sph.first(), theory.first()) {
+            run.metrics.push(Metric::report(
+                &format!("front_height_{name}"),
+                front,
+                Some(front_theory),
+                "m",
+            ));
+            run.metrics.push(Metric::report(
+                &format!("front_rel_error_{name}"),
+                (front - front_theory) / front_theory,
+                None,
+                "",
+            ));
+        }
+        let scale = |c: &[(f64, f64)]| -> Curve {
+            c.iter()
+                .map(|p| (p.0 / period, p.1 / (0.5 * h_target)))
+                .collect()
+        };
+        run.series.insert(format!("eta_{name}"), scale(&eta[i]));
+        run.series.insert(format!("linear_{name}"), scale(&linear));
     }
     run.series.insert("paddle".into(), paddle);
     Ok(run)
@@ -317,12 +473,18 @@ pub fn plot_wave_case(id: &str, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<
         .filter(|(n, _)| n.starts_with("eta_"))
         .enumerate()
     {
-        chart = chart.with(
-            name.trim_start_matches("eta_"),
-            c.clone(),
-            plot::palette(k),
-            Style::Line,
-        );
+        let gauge = name.trim_start_matches("eta_");
+        chart = chart.with(gauge, c.clone(), plot::palette(k), Style::Line);
+        if let Some(l) = r.series.get(&format!("linear_{gauge}")) {
+            let plot::RGBColor(cr, cg, cb) = plot::palette(k);
+            let light = |v: u8| v + (255 - v) / 2;
+            chart = chart.with(
+                &format!("{gauge}, linear theory"),
+                l.clone(),
+                plot::RGBColor(light(cr), light(cg), light(cb)),
+                Style::Line,
+            );
+        }
     }
     if let Some(p) = r.series.get("paddle") {
         chart = chart.with(
@@ -338,7 +500,8 @@ pub fn plot_wave_case(id: &str, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<
     Ok(vec![Plot {
         file,
         caption: format!(
-            "{id}: surface elevation at the gauges scaled by the target H/2 (black), and the \
+            "{id}: surface elevation at the gauges scaled by the target H/2 (black), linear \
+             theory's transient from the same paddle motion (light, same hue), and the \
              paddle's displacement at the still-water level scaled by S/2 (grey)"
         ),
     }])
@@ -362,10 +525,6 @@ impl ValidationCase for WaveCase {
 
     fn error_metrics(&self) -> &'static [&'static str] {
         &["height_rel_error_G2"]
-    }
-
-    fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
-        &[("height_rel_error_G3", FRONT)]
     }
 
     fn run(&self, _tier: Tier, divisions: u32) -> anyhow::Result<Run> {
@@ -400,6 +559,45 @@ mod tests {
         // Limits of Biesel's function: kh → 0 gives kh (shallow water), kh → ∞ gives 2.
         assert!((piston_transfer(1e-3) - 1e-3).abs() < 1e-6);
         assert!((piston_transfer(20.0) - 2.0).abs() < 1e-6);
+    }
+
+    /// The linear transient: nothing before the fastest (shallow-water) signal can arrive, and
+    /// the steady progressive wave (H/2) cos(kx − ωt) long after the ramp and the front, for
+    /// a piston and a flap.
+    #[test]
+    fn linear_transient_starts_at_rest_and_settles_to_the_steady_wave() {
+        let g = 9.81;
+        for hinge in [None, Some((0.0, 0.0))] {
+            let spec = MakerSpec {
+                solid: "paddle".into(),
+                hinge,
+                height: 0.05,
+                period: 1.2,
+                depth: 0.4,
+                ramp: 2.4,
+                absorber: None,
+            };
+            let omega = 2.0 * std::f64::consts::PI / spec.period;
+            let k = wavenumber(omega, spec.depth, g);
+            let stroke = spec.height / spec.transfer(k * spec.depth);
+            let x = 3.0;
+            let early: Vec<f64> = (0..50).map(|i| i as f64 * 0.02).collect();
+            let before = linear_transient(&spec, stroke, g, x, &early);
+            // x/√(gh) = 1.5 s: at t < 1 s only the ramp's precursor, below 1e-3 H.
+            assert!(
+                before.iter().all(|e| e.abs() < 1e-3 * spec.height),
+                "{before:?}"
+            );
+            let late: Vec<f64> = (0..120).map(|i| 14.0 + i as f64 * 0.01).collect();
+            let eta = linear_transient(&spec, stroke, g, x, &late);
+            for (t, e) in late.iter().zip(&eta) {
+                let steady = 0.5 * spec.height * (k * x - omega * t).cos();
+                assert!(
+                    (e - steady).abs() < 0.01 * spec.height,
+                    "t {t}: {e} vs {steady}"
+                );
+            }
+        }
     }
 
     /// The quadrature of the Havelock integral against the closed forms of Biesel's piston
