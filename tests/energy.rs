@@ -8,7 +8,7 @@
 //!   against the energy exchanged and shrinking at fourth order with the time step.
 
 use marea_boundary::{Motion, SlipCondition, Solid, Walls};
-use marea_fluid::{Fluid, GhostBoundary, KernelKind};
+use marea_fluid::{Fluid, GhostBoundary, KernelKind, Particles};
 use marea_tests::{RandomScene, random_fluid};
 use nalgebra::Point2;
 use proptest::prelude::*;
@@ -66,6 +66,24 @@ fn walls_for(f: &Fluid, n: usize, free_slip: bool) -> Walls {
     w
 }
 
+/// The random fluid of `s` for [`walls_for`]: without the particles less than Δx/2 from its
+/// ball. A particle inside a solid is not a state the ghost boundary is built for (runs refuse
+/// it), and the ghosts' push on it is not bounded by SPEC §3's time-step limits.
+fn random_fluid_for_walls(s: &RandomScene) -> Fluid {
+    let f = random_fluid(s);
+    let cfg = f.config().clone();
+    let l = s.n as f64 * cfg.dx;
+    let (cx, cy, r) = (0.5 * l, 0.6 * l, 0.15 * l + 0.5 * cfg.dx);
+    let p = f.particles();
+    let mut q = Particles::with_capacity(p.len());
+    for i in 0..p.len() {
+        if (p.x[i] - cx).hypot(p.y[i] - cy) >= r {
+            q.push(p.x[i], p.y[i], p.u[i], p.v[i], p.rho[i], cfg.dx * cfg.dx);
+        }
+    }
+    Fluid::new(cfg, q).expect("valid random scene")
+}
+
 /// `Σ m u·(Du/Dt − g) + Σ m (p/ρ²) Dρ/Dt` of the last evaluation, and its scale
 /// `Σ m (|u||Du/Dt − g| + |p/ρ²||Dρ/Dt|)`.
 fn rate_of_energy(f: &Fluid, drho: &[f64], du: &[f64], dv: &[f64]) -> (f64, f64) {
@@ -114,7 +132,7 @@ proptest! {
         s in scene(), with_walls in any::<bool>(), free_slip in any::<bool>(), gy in -10.0f64..0.0,
     ) {
         let s = if with_walls { RandomScene { periodic: false, gravity: [0.0, gy], ..s } } else { s };
-        let mut f = random_fluid(&s);
+        let mut f = if with_walls { random_fluid_for_walls(&s) } else { random_fluid(&s) };
         f.enable_energy();
         let mut w = walls_for(&f, s.n, free_slip);
         let b = if with_walls { Some(&mut w as &mut dyn GhostBoundary) } else { None };
@@ -160,11 +178,12 @@ proptest! {
         s in scene(), with_walls in any::<bool>(), free_slip in any::<bool>(),
     ) {
         let s = if with_walls { RandomScene { periodic: false, gravity: [0.0, -9.81], ..s } } else { s };
-        let mut a = random_fluid(&s);
+        let fluid = |s: &RandomScene| if with_walls { random_fluid_for_walls(s) } else { random_fluid(s) };
+        let mut a = fluid(&s);
         let (dt, _) = a.time_step();
         let mut wa = walls_for(&a, s.n, free_slip);
         let (coarse, exchanged) = residual_run(&mut a, with_walls.then_some(&mut wa), 0.5 * dt, 8);
-        let mut b = random_fluid(&s);
+        let mut b = fluid(&s);
         let mut wb = walls_for(&b, s.n, free_slip);
         let (fine, _) = residual_run(&mut b, with_walls.then_some(&mut wb), 0.125 * dt, 32);
         prop_assert!(coarse < 1e-3 * exchanged, "residual {:e} vs exchanged {:e}", coarse, exchanged);
