@@ -236,9 +236,9 @@ fn face_at_still_water(s: &CaseSim, b: usize, x_face: f64, depth: f64, t: f64) -
 /// are left out (at x ≥ 2h they are below e⁻⁶ of the paddle's motion). Quadratures: U sampled
 /// every T/100 (trapezoidal rule) up to the last time asked for, t_max, then tapered off over
 /// 2T (by causality this changes nothing before t_max); Ω by the midpoint rule on (0, 4ω] in
-/// steps of 2π/(4 (t_max + 2T + x/c_g)). This is the wave train's
-/// dispersive front: its first crests overshoot the steady height (a Fresnel-integral
-/// envelope) by more the farther the gauge is.
+/// steps of 2π/(4 (t_max + 2T + x/c_g)). This holds the wave train's dispersive front: its
+/// first crests overshoot the steady height (a Fresnel-integral envelope) by more the farther
+/// the gauge is.
 pub fn linear_transient(spec: &MakerSpec, stroke: f64, g: f64, x: f64, ts: &[f64]) -> Vec<f64> {
     use std::f64::consts::PI;
     let (period, ramp, depth) = (spec.period, spec.ramp, spec.depth);
@@ -255,9 +255,14 @@ pub fn linear_transient(spec: &MakerSpec, stroke: f64, g: f64, x: f64, ts: &[f64
         (0.5 * (1.0 - (PI * s).cos()), 0.5 * PI * (PI * s).sin())
     };
     let velocity = |t: f64| {
-        let (a, da) = half_cosine(t / ramp);
+        let (a, da) = if ramp > 0.0 {
+            half_cosine(t / ramp)
+        } else {
+            (1.0, 0.0)
+        };
+        let da = if ramp > 0.0 { da / ramp } else { 0.0 };
         let (b, db) = half_cosine((t_signal - t) / taper);
-        let (r, dr) = (a * b, da / ramp * b - a * db / taper);
+        let (r, dr) = (a * b, da * b - a * db / taper);
         0.5 * stroke * (dr * (omega * t).sin() + r * omega * (omega * t).cos())
     };
     let u: Vec<f64> = (0..=n_t).map(|n| velocity(n as f64 * dt)).collect();
