@@ -20,8 +20,28 @@
 //!    H/Δx = 25, the tip then sinks through the floor at t √(g/H) ≈ 1.4 and the run stops at
 //!    the impact; with the increment unscaled the tip stays on the floor until t √(g/H) ≈
 //!    2.1 and only grazes it (≤ 0.01 Δx).
-//! 3. u_s^div, u_s^visc by the De Leffe et al. (2011) mirrors (u_s^div = u_B with
-//!    [`DivergenceMirror::Wall`]);
+//! 3. u_s^div, u_s^visc by the De Leffe et al. (2011) mirrors; with
+//!    [`DivergenceMirror::Wall`] u_s^div = u_B + (1 − χ)(u* − u_B): the wall's velocity where
+//!    the node's support is full (χ = 1), the fluid's own velocity u* where the node sees a
+//!    void (χ → 0).
+//!
+//!    Why χ here too: the ghost term of the continuity equation, −ρ_i Σ_s (u_s − u_i)·∇_iW_is
+//!    V_s, is the compression of a fluid particle pressed against the wall. Across a gap
+//!    (fluid not touching the wall: a void trapped under a face) it still compresses every
+//!    particle that moves towards the wall, by ρ_i u_i·∇Γ_s (Γ_s the ghosts' kernel sum at
+//!    r_i), as if the wall were in contact: a fluid layer closing a gap of Δx under a flat
+//!    face (from 1.5 Δx to 0.5 Δx) gains Δρ/ρ = Γ_s(0.5 Δx) − Γ_s(1.5 Δx) = 0.24 from the
+//!    ghosts alone. The pressure cannot take that, so the layers close the gap by spreading
+//!    (particle spacing up, Σ W V ≈ 0.89 next to the face) at the density they had, and the
+//!    void's volume stays in the packing. At rest nothing undoes it (the continuity equation
+//!    has no memory of the spacing, the δ-term vanishes on the nearly linear density field,
+//!    and the kernel-deficit force −2p_i Σ∇W V/ρ_i is balanced by a pressure gradient weaker
+//!    than hydrostatic). Measured on body_drop (quick tier, D/Δx = 12): void next to the hull
+//!    9.1e-4 m²/m → 5.9e-5 with the factor, draft error 4.0 % → 1.7 %; at D/Δx = 20: void in
+//!    the notch span 6.5e-4 → 3.3e-4 m²/m (mean of 1–4 s), draft error 1.8 % → 0.87 %. Where
+//!    the fluid fills the node's support (χ = 1) nothing changes. It does not undo a void
+//!    already spread into the packing (a gap left at t = 0 under a fixed face closes to the
+//!    same sparse layer with or without it).
 //! 4. e_s = e* (∂e/∂n = 0).
 
 use marea_kernels::Kernel;
@@ -94,7 +114,8 @@ pub struct GhostState {
     pub p: f64,
     /// Density ρ_s = ρ0 + p_s/c0² (kg/m³).
     pub rho: f64,
-    /// Velocity for the divergence, u_B + w*_τ − w*_n (m/s).
+    /// Velocity for the divergence, u_B + w*_τ − w*_n (m/s); with [`DivergenceMirror::Wall`]
+    /// u_B + (1 − χ)(u* − u_B) (see the module docs, item 3).
     pub u_div: Vector2<f64>,
     /// Velocity for the viscous term (m/s).
     pub u_visc: Vector2<f64>,
@@ -163,7 +184,9 @@ pub fn ghost_state<K: Kernel>(
         );
     let mut m = mirror_velocity(Vector2::new(u, v), wall.velocity, normal, params.slip);
     if params.divergence == DivergenceMirror::Wall {
-        m.divergence = wall.velocity;
+        // Only as much of the wall as the fluid touches (module docs, item 3): u_B where the
+        // node's support is full (χ = 1), the fluid's own u* where it sees a void.
+        m.divergence = wall.velocity + (1.0 - chi) * (Vector2::new(u, v) - wall.velocity);
     }
     let gp = Vector2::new(r.gradient[0][0], r.gradient[0][1]);
     let dpdn = params.rho0 * (params.gravity - wall.acceleration).dot(&normal);

@@ -24,7 +24,10 @@ pub enum DivergenceMirror {
     #[default]
     Mirror,
     /// u_s = u_B, the wall's own velocity (as the dummy particles of Adami, Hu & Adams 2012,
-    /// J. Comput. Phys. 231). Beyond the thesis. Measured at D/Δx = 10 over 50 √(D/g), a box
+    /// J. Comput. Phys. 231), where the fluid fills the node's support; where the node sees a
+    /// void (presence χ < 1) u_s = u_B + (1 − χ)(u* − u_B), so that a wall the fluid does not
+    /// touch does not compress the fluid approaching it ([`crate::fields`], item 3). Beyond
+    /// the thesis. Measured at D/Δx = 10 over 50 √(D/g), a box
     /// 2D × D held fixed in a tank of water at rest (the tank keeping the mirror): the box's
     /// ghosts do +1.36 J/m of work on the water with the mirror (E_K 0.45 J/m, 0.22 m/s at
     /// its bottom corners) and +0.014 J/m with the wall velocity (E_K 0.023 J/m, as the tank

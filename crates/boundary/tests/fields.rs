@@ -257,7 +257,9 @@ fn a_moving_accelerating_tank_with_the_fluid_at_rest() {
 }
 
 /// With `DivergenceMirror::Wall` the ghost velocity of the continuity equation is the wall's
-/// own, u_B, for every active ghost; the pressure and the viscous mirror are unchanged.
+/// own, u_B, for every active ghost whose node's support is full (χ = 1), and
+/// u_B + (1 − χ)(u* − u_B) (here u* = 0: the fluid is at rest) where the node sees a void;
+/// the pressure and the viscous mirror are unchanged.
 #[test]
 fn wall_divergence_velocity_is_the_wall_velocity() {
     let wall = WallMotion {
@@ -272,10 +274,79 @@ fn wall_divergence_velocity_is_the_wall_velocity() {
         if !b.active() {
             continue;
         }
-        assert!((b.u_div - wall.velocity).norm() < 1e-15, "{b:?}");
+        let expected = wall.velocity + (1.0 - b.presence) * (Vector2::zeros() - wall.velocity);
+        assert!((b.u_div - expected).norm() < 1e-15, "{b:?}");
+        if b.presence == 1.0 {
+            assert!((b.u_div - wall.velocity).norm() < 1e-15, "{b:?}");
+        }
         assert_eq!(a.p, b.p);
         assert_eq!(a.u_visc, b.u_visc);
         checked += 1;
     }
     assert!(checked > 300, "{checked}");
+}
+
+/// A body's wall (`DivergenceMirror::Wall`) compresses only the fluid it touches. The bottom
+/// row of a lattice coming down onto the tank floor at 0.2 m/s gets from the floor's ghosts
+/// the continuity rate ρ Σ_s (u_i − u_s)·∇_iW_is V_s: in contact (first row at Δx/2) exactly
+/// that of the wall's own velocity u_s = u_B; with a gap (the lattice lifted by Δx, first row
+/// at 1.5 Δx) the nodes that see the void (χ < 1) carry part of the fluid's own velocity, and
+/// the rate falls to 0.62 of u_B's (gate 0.7): the gap's compression that would otherwise
+/// spread the approaching layers out (`fields` module docs item 3).
+#[test]
+fn wall_divergence_does_not_compress_fluid_across_a_gap() {
+    let k = Gaussian::new(1.33 * DX);
+    let tank = Solid::open_top_tank(Point2::new(0.0, 0.0), Point2::new(L, H), 5.0 * DX).unwrap();
+    let ghosts = GhostSet::generate(&tank, DX, k.support()).unwrap();
+    let gs = ghost_presence(&ghosts, &k);
+    let mut params = MirrorParams::new(RHO0, C0, Vector2::new(0.0, -G), SlipCondition::NoSlip);
+    params.divergence = DivergenceMirror::Wall;
+    let vol = DX * DX;
+    let mut ratios = vec![];
+    for lift in [0.0, DX] {
+        let mut f = fluid(Vector2::new(0.0, lift));
+        f.v.iter_mut().for_each(|v| *v = -0.2);
+        let mut grid = PointGrid::new();
+        grid.build(&f.x, &f.y, k.support());
+        let mut out = GhostFields::new();
+        out.compute(
+            &ghosts,
+            &gs,
+            &Isometry2::identity(),
+            &k,
+            &params,
+            |_| WallMotion::default(),
+            |acc| {
+                let (px, py) = acc.node();
+                grid.for_each_within(px, py, acc.support(), |j, dx, dy, _| {
+                    acc.add_offset(dx, dy, vol, &[f.p[j], f.u[j], f.v[j], f.e[j]])
+                });
+            },
+        );
+        // The bottom row, away from the side walls.
+        let (mut blended, mut wall) = (0.0, 0.0);
+        for i in 0..f.x.len() {
+            if (f.y[i] - lift - 0.5 * DX).abs() > 1e-9 || f.x[i] < 0.1 || f.x[i] > L - 0.1 {
+                continue;
+            }
+            let ui = Vector2::new(f.u[i], f.v[i]);
+            for s in 0..ghosts.len() {
+                let (g, st) = (ghosts.get(s), out.get(s));
+                let r = Vector2::new(f.x[i] - g.position.x, f.y[i] - g.position.y);
+                if !st.active() || g.position.y > 0.0 || r.norm() >= k.support() {
+                    continue;
+                }
+                let grad = k.f(r.norm_squared()) * r;
+                blended += (ui - st.u_div).dot(&grad) * vol;
+                wall += ui.dot(&grad) * vol;
+            }
+        }
+        assert!(
+            wall > 0.0,
+            "the floor compresses the approaching row: {wall}"
+        );
+        ratios.push(blended / wall);
+    }
+    assert!((ratios[0] - 1.0).abs() < 1e-12, "in contact: {ratios:?}");
+    assert!(ratios[1] < 0.7, "across the gap: {ratios:?}");
 }

@@ -460,16 +460,16 @@ impl ValidationCase for BodyDrop {
     fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
         &[(
             "draft_rel_error",
-            "quick tier (D/Δx = 12, 2.6 s): 4.0 % (3.4 % with SPEC §4's mirror on the hull, \
-             before numerics.ghost_divergence = Auto gave a body the wall velocity), the hull \
-             still heaving (crest 0.106 m at 1.6 s, trough 0.087 m at 2.05 s) and a void of \
-             7.9e-4 m²/m next to it (2.6 mm of draft); full tier (D/Δx = 20, 4 s): 1.8 % (1.1 % \
-             against the measured water level), a void of 7.5e-4 m²/m (2.5 mm of draft) left \
-             under the notch roof, where the particles stay about one Δx below the roof. The \
-             void explains the miss at 20: the hull floats high by what the void displaces. \
-             Open investigation: a gap next to a wall that faces down (or any wall: see the \
-             initial-gap finding of heave_decay) is not closed by the ghost pressure; \
-             `void_area_near_hull` reports it.",
+            "quick tier (D/Δx = 12, 2.6 s): 1.7 % (2.5 % against the measured water level; \
+             4.0 % before a body's ghosts stopped compressing fluid across a void, see \
+             marea_boundary::fields item 3), a void of 5.9e-5 m²/m next to the hull at the end; \
+             at D/Δx = 16 over the same 2.6 s: 1.85 %, a void of 5.9e-4 m²/m (2.0 mm of draft). \
+             Full tier, D/Δx = 20 over 4 s: 0.87 %, passes (1.8 % before). The void is a \
+             sparse packing the entry leaves next to the hull (under the notch roof): the \
+             continuity density has no memory of the spacing, so a sparse layer whose density \
+             has adjusted is an equilibrium, about 0.25 Δx of draft, hence first order in Δx; \
+             nothing in the model (no shifting with solids, no summation density) undoes it. \
+             Open. `void_area_near_hull` reports it.",
         )]
     }
 
