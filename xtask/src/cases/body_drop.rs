@@ -463,7 +463,8 @@ impl ValidationCase for BodyDrop {
             "quick tier (D/Δx = 12, 2.6 s): 1.7 % (2.5 % against the measured water level; \
              4.0 % before a body's ghosts stopped compressing fluid across a void, see \
              marea_boundary::fields item 3), a void of 5.9e-5 m²/m next to the hull at the end; \
-             at D/Δx = 16 over the same 2.6 s: 1.85 %, a void of 5.9e-4 m²/m (2.0 mm of draft). \
+             at D/Δx = 16 over the same 2.6 s: 1.85 %, a void of 5.9e-4 m²/m (2.0 mm of draft); at \
+             12 over 4 s: 1.5 %, a void of 2.9e-4 m²/m (1.0 mm). \
              Full tier, D/Δx = 20 over 4 s: 0.87 %, passes (1.8 % before). The void is a \
              sparse packing the entry leaves next to the hull (under the notch roof): the \
              continuity density has no memory of the spacing, so a sparse layer whose density \

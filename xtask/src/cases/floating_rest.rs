@@ -19,7 +19,7 @@
 //! velocity in the continuity equation. With SPEC §4's mirror instead
 //! (`--set numerics.ghost_divergence=Mirror`) the box's ghosts pump energy into the water and
 //! the box misses the hard case at D/Δx = 20 over 50 √(D/g): roll 1.65°, drift 3.1 Δx (with
-//! the default: roll 0.033°, drift 0.14 Δx, draft error 0.15 %); see the README,
+//! the default: roll 0.052°, drift 0.14 Δx, draft error 0.15 %); see the README,
 //! `numerics.ghost_divergence`.
 
 use crate::metric::{Bound, Metric};

@@ -31,12 +31,14 @@
 //! fluid's work on the body: zero for a lossless interface, positive when the fluid receives
 //! more energy than the body gives up) is reported as a share of the body's energy lost.
 //! With the default `numerics.ghost_divergence: Auto` (the wall velocity for the body's
-//! ghosts) it is −0.2 % at D/Δx = 20; with SPEC §4's mirror on the body it was +0.24 at
+//! ghosts, blended towards the fluid's velocity where a ghost's node sees a void) it is
+//! −0.1 % at D/Δx = 10 and −0.5 % at 20; with SPEC §4's mirror on the body it was +0.24 at
 //! D/Δx = 10 and +0.36 at 20 (the mirror's interface makes energy, README), and the mirror's
-//! ζ (+9 % against linear theory at 10, +10 % at 20) was flattered by it: with the default,
-//! T_d +1.6 % and ζ +21 % at 10, +1.6 % and +22 % at 20, +1.2 % and +24 % at 40 (CLI run to
-//! 2 s): the period converges, ζ grows with resolution (open; possibly the flow separation
-//! at the box's corners that linear potential flow omits).
+//! ζ (+9 % against linear theory at 10, +10 % at 20) was flattered by it. With the default,
+//! T_d +1.1 % and ζ +9.1 % at 10, T_d +0.76 % and ζ +18.1 % at 20 (before the void blend:
+//! +1.6 / +21 % at 10, +1.6 / +22 % at 20, +1.2 / +24 % at 40 in a CLI run to 2 s): the
+//! period converges, ζ does not yet (open; possibly the flow separation at the box's corners
+//! that linear potential flow omits).
 //!
 //! Also reported: the mean G_y of the last period against Archimedes' equilibrium (the water
 //! level raised by the displaced area in the closed tank). The full tier runs D/Δx ∈ {20,
