@@ -35,7 +35,8 @@
 //! −0.1 % at D/Δx = 10 and −0.5 % at 20; with SPEC §4's mirror on the body it was +0.24 at
 //! D/Δx = 10 and +0.36 at 20 (the mirror's interface makes energy, README), and the mirror's
 //! ζ (+9 % against linear theory at 10, +10 % at 20) was flattered by it. With the default,
-//! T_d +1.1 % and ζ +9.1 % at 10, T_d +0.76 % and ζ +18.1 % at 20 (before the void blend:
+//! T_d +1.1 % and ζ +9.1 % at 10, T_d +0.76 % and ζ +18.1 % at 20, T_d +1.2 % and ζ +23.8 %
+//! at 40 (CLI run to 2 s; before the void blend:
 //! +1.6 / +21 % at 10, +1.6 / +22 % at 20, +1.2 / +24 % at 40 in a CLI run to 2 s): the
 //! period converges, ζ does not yet (open; possibly the flow separation at the box's corners
 //! that linear potential flow omits).
