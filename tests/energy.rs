@@ -34,6 +34,11 @@ fn scene() -> impl Strategy<Value = RandomScene> {
         })
 }
 
+/// The ball of [`walls_for`] in a patch of side l: centre (0.5 l, 0.6 l), radius 0.15 l.
+fn ball(l: f64) -> (Point2<f64>, f64) {
+    (Point2::new(0.5 * l, 0.6 * l), 0.15 * l)
+}
+
 /// A tank and a ball around a free patch, either wall condition.
 fn walls_for(f: &Fluid, n: usize, free_slip: bool) -> Walls {
     let cfg = f.config().clone();
@@ -54,9 +59,10 @@ fn walls_for(f: &Fluid, n: usize, free_slip: bool) -> Walls {
         o,
     )
     .unwrap();
+    let (centre, radius) = ball(l);
     w.add(
         "ball",
-        Solid::ball(Point2::new(0.5 * l, 0.6 * l), 0.15 * l).unwrap(),
+        Solid::ball(centre, radius).unwrap(),
         slip,
         Motion::Fixed,
         o,
@@ -72,12 +78,11 @@ fn walls_for(f: &Fluid, n: usize, free_slip: bool) -> Walls {
 fn random_fluid_for_walls(s: &RandomScene) -> Fluid {
     let f = random_fluid(s);
     let cfg = f.config().clone();
-    let l = s.n as f64 * cfg.dx;
-    let (cx, cy, r) = (0.5 * l, 0.6 * l, 0.15 * l + 0.5 * cfg.dx);
+    let (centre, radius) = ball(s.n as f64 * cfg.dx);
     let p = f.particles();
     let mut q = Particles::with_capacity(p.len());
     for i in 0..p.len() {
-        if (p.x[i] - cx).hypot(p.y[i] - cy) >= r {
+        if (p.x[i] - centre.x).hypot(p.y[i] - centre.y) >= radius + 0.5 * cfg.dx {
             q.push(p.x[i], p.y[i], p.u[i], p.v[i], p.rho[i], cfg.dx * cfg.dx);
         }
     }

@@ -66,11 +66,25 @@ fn compute_with(
     wall: WallMotion,
     divergence: DivergenceMirror,
 ) -> (GhostSet, GhostFields, Gaussian) {
+    compute_for(
+        &fluid(shift),
+        &Isometry2::translation(shift.x, shift.y),
+        wall,
+        divergence,
+    )
+}
+
+/// The ghost fields of the tank placed at `frame` around the fluid `f`.
+fn compute_for(
+    f: &Fluid,
+    frame: &Isometry2<f64>,
+    wall: WallMotion,
+    divergence: DivergenceMirror,
+) -> (GhostSet, GhostFields, Gaussian) {
     let k = Gaussian::new(1.33 * DX);
     let tank = Solid::open_top_tank(Point2::new(0.0, 0.0), Point2::new(L, H), 5.0 * DX).unwrap();
     let ghosts = GhostSet::generate(&tank, DX, k.support()).unwrap();
     let gs = ghost_presence(&ghosts, &k);
-    let f = fluid(shift);
     let mut grid = PointGrid::new();
     grid.build(&f.x, &f.y, k.support());
     let mut params = MirrorParams::new(RHO0, C0, Vector2::new(0.0, -G), SlipCondition::NoSlip);
@@ -80,7 +94,7 @@ fn compute_with(
     out.compute(
         &ghosts,
         &gs,
-        &Isometry2::translation(shift.x, shift.y),
+        frame,
         &k,
         &params,
         |_| wall,
@@ -295,33 +309,16 @@ fn wall_divergence_velocity_is_the_wall_velocity() {
 /// spread the approaching layers out (`fields` module docs item 3).
 #[test]
 fn wall_divergence_does_not_compress_fluid_across_a_gap() {
-    let k = Gaussian::new(1.33 * DX);
-    let tank = Solid::open_top_tank(Point2::new(0.0, 0.0), Point2::new(L, H), 5.0 * DX).unwrap();
-    let ghosts = GhostSet::generate(&tank, DX, k.support()).unwrap();
-    let gs = ghost_presence(&ghosts, &k);
-    let mut params = MirrorParams::new(RHO0, C0, Vector2::new(0.0, -G), SlipCondition::NoSlip);
-    params.divergence = DivergenceMirror::Wall;
     let vol = DX * DX;
     let mut ratios = vec![];
     for lift in [0.0, DX] {
         let mut f = fluid(Vector2::new(0.0, lift));
         f.v.iter_mut().for_each(|v| *v = -0.2);
-        let mut grid = PointGrid::new();
-        grid.build(&f.x, &f.y, k.support());
-        let mut out = GhostFields::new();
-        out.compute(
-            &ghosts,
-            &gs,
+        let (ghosts, out, k) = compute_for(
+            &f,
             &Isometry2::identity(),
-            &k,
-            &params,
-            |_| WallMotion::default(),
-            |acc| {
-                let (px, py) = acc.node();
-                grid.for_each_within(px, py, acc.support(), |j, dx, dy, _| {
-                    acc.add_offset(dx, dy, vol, &[f.p[j], f.u[j], f.v[j], f.e[j]])
-                });
-            },
+            WallMotion::default(),
+            DivergenceMirror::Wall,
         );
         // The bottom row, away from the side walls.
         let (mut blended, mut wall) = (0.0, 0.0);

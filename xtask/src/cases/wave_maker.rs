@@ -91,6 +91,14 @@ pub fn wavenumber(omega: f64, depth: f64, g: f64) -> f64 {
     k
 }
 
+/// The group speed of linear waves, c_g = (ω/k)(1 + 2kh/sinh 2kh)/2 (m/s), k from
+/// [`wavenumber`].
+pub fn group_speed(omega: f64, depth: f64, g: f64) -> f64 {
+    let k = wavenumber(omega, depth, g);
+    let kh = k * depth;
+    0.5 * omega / k * (1.0 + 2.0 * kh / (2.0 * kh).sinh())
+}
+
 /// The linear wave-maker transfer function H/S of a paddle of shape `f` (Havelock 1929; Dean
 /// & Dalrymple 1991 §6.2): `4 sinh kh · k ∫_{-h}^{0} f(z) cosh k(h + z) dz / (sinh 2kh + 2kh)`,
 /// with `f` given as a function of s = (h + z)/h ∈ [0, 1] (0 at the floor, 1 at the still-water
@@ -268,8 +276,7 @@ pub fn linear_transient(spec: &MakerSpec, stroke: f64, g: f64, x: f64, ts: &[f64
     let u: Vec<f64> = (0..=n_t).map(|n| velocity(n as f64 * dt)).collect();
     // The Ω step sets the period of the synthesis in time, 2π/dΩ: four times the signal plus
     // its travel to x at the group speed, so that no image of the wave train reaches back.
-    let k0 = wavenumber(omega, depth, g);
-    let cg = 0.5 * omega / k0 * (1.0 + 2.0 * k0 * depth / (2.0 * k0 * depth).sinh());
+    let cg = group_speed(omega, depth, g);
     let d_omega = 2.0 * PI / (4.0 * (t_signal + x / cg));
     let n_omega = (4.0 * omega / d_omega).ceil() as usize;
     // Per frequency: Û(Ω) (H/S)(Ω)/Ω dΩ/π and k(Ω).
@@ -335,7 +342,7 @@ pub fn run_wave_case(id: &str, divisions: u32) -> anyhow::Result<Run> {
             )
         })
         .collect();
-    let cg = 0.5 * omega / k * (1.0 + 2.0 * kh / (2.0 * kh).sinh());
+    let cg = group_speed(omega, depth, g);
     let end = s.end_time;
     let xs: Vec<f64> = s.sim().gauges().iter().map(|g| g.x).collect();
     let names: Vec<String> = s.sim().gauges().iter().map(|g| g.name.clone()).collect();
