@@ -156,7 +156,7 @@ const EXPECTED: &[Expect] = &[
         file: "solid_shifting",
         kind: "invalid",
         field: "`numerics.shifting`",
-        fix: "set shifting: None for scenes with solids",
+        fix: "use shifting: Some(Fickian) (no anti-clustering term) or None for scenes with solids",
     },
     Expect {
         file: "solid_ball_radius",

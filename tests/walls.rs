@@ -225,3 +225,100 @@ fn ghost_divergence_resolves_by_the_solids_role() {
         (Wall, Wall)
     );
 }
+
+/// Fickian particle shifting with the ghosts as filled space (`marea_fluid::shifting`) leaves
+/// a tank at rest at rest: the tank of `cases/hydrostatic.ron` at H/Δx = 20 over 1.6 s
+/// (5 √(H/g)). The start-up of the weakly compressible state moves the particles at up to
+/// 0.09 m/s near the top corners in the first 0.2 s, with or without shifting, and at
+/// ≈ 0.025 m/s over the last 0.4 s without it. With Sun et al.'s anti-clustering term
+/// (R = 0.2) and the ghosts in the sums the square lattice next to the walls turns into a
+/// flow at the floor instead, 0.28 m/s at 1.6 s, which is why scenes with solids get R = 0.
+#[test]
+fn fickian_shifting_keeps_a_tank_at_rest() {
+    let mut case = tank_with("");
+    case.set("numerics.shifting", "Fickian").unwrap();
+    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
+    let (mut late, mut inside): (f64, usize) = (0.0, 0);
+    while sim.time() < 1.6 - 1e-12 {
+        let t = (sim.time() + 0.05).min(1.6);
+        sim.advance_to(t).unwrap();
+        if sim.time() > 1.2 - 1e-12 {
+            late = late.max(sim.fluid().max_speed());
+        }
+        inside = inside.max(sim.particles_inside_walls());
+    }
+    eprintln!("tank at rest with Fickian shifting: max speed over [1.2, 1.6] s {late:.4e} m/s");
+    assert_eq!(inside, 0);
+    assert!(
+        late < 0.04,
+        "max speed {late} m/s (≈ 0.025 m/s without shifting)"
+    );
+}
+
+/// The void area (m²/m) in the band `y ∈ [y0, y1]`, `x ∈ [x0, x1]`: the band's area minus the
+/// volumes m/ρ of the particles in it.
+fn void_in(sim: &Simulation, [x0, x1, y0, y1]: [f64; 4]) -> f64 {
+    let p = sim.fluid().particles();
+    let filled: f64 = (0..p.len())
+        .filter(|&i| p.x[i] > x0 && p.x[i] < x1 && p.y[i] >= y0 && p.y[i] < y1)
+        .map(|i| p.m[i] / p.rho[i])
+        .sum();
+    (x1 - x0) * (y1 - y0) - filled
+}
+
+/// Mean void under the face (m²/m) over t ∈ [0.5, 1] s of a fixed box 0.2 m × 0.1 m held
+/// 0.2 m above the floor of a tank 0.6 m × 0.4 m, with the fluid started a gap of 1 Δx
+/// (Δx = 0.02 m) away from its bottom and top faces, under `shifting`; and the void at t = 0.
+fn void_under_a_face(shifting: &str) -> (f64, f64) {
+    let text = r#"Case(
+        name: "gap", description: "fixed box, fluid started 1 dx away from its faces",
+        constants: {"depth": 0.4},
+        physics: (rho0: 1000.0, nu: 1.0e-6, gravity: (0.0, -9.81)),
+        resolution: (length: 0.2, divisions: 10),
+        numerics: (kernel: Gaussian, h_over_dx: 1.33, delta: 0.1, cfl: 1.0, integrator: Rk4,
+            c0: None, u_max: None, wall_contact: true, shifting: SHIFTING),
+        domain: (bounds: Some(((-0.5, -0.5), (1.1, 1.0)))),
+        fluid: [Rectangle(min: (0.0, 0.0), max: (0.2, 0.4)), Rectangle(min: (0.4, 0.0), max: (0.6, 0.4)),
+                Rectangle(min: (0.2, 0.0), max: (0.4, 0.18)), Rectangle(min: (0.2, 0.32), max: (0.4, 0.4))],
+        solids: [
+            (name: "tank", shape: Tank(inner_min: (0.0, 0.0), inner_max: (0.6, 0.6))),
+            (name: "box", shape: Rectangle(min: (0.2, 0.2), max: (0.4, 0.3))),
+        ],
+        initial: (velocity: ("0", "0"), pressure: Formula("rho0*g*max(depth-y, 0)")),
+        end_time: 1.0,
+        output: (dir: "out/gap"),
+    )"#
+    .replace("SHIFTING", shifting);
+    let case = Case::from_ron_str(&text, "gap-test").unwrap();
+    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
+    let band = [0.2, 0.4, 0.14, 0.2];
+    let start = void_in(&sim, band);
+    let mut late = vec![];
+    for k in 1..=10 {
+        sim.advance_to(0.1 * k as f64).unwrap();
+        if k >= 5 {
+            late.push(void_in(&sim, band));
+        }
+        assert_eq!(sim.particles_inside_walls(), 0, "t = {}", sim.time());
+    }
+    (late.iter().sum::<f64>() / late.len() as f64, start)
+}
+
+/// A void under a face is filled by the Fickian shifting (the ghosts count as filled space)
+/// and not by the continuity density alone, which keeps a sparse layer at its adjusted
+/// density (see `marea_boundary::fields`, item 3). Measured: 37 % of the initial gap stays
+/// without shifting, about 6 % with it.
+#[test]
+fn fickian_shifting_fills_a_void_under_a_face() {
+    let (none, gap) = void_under_a_face("None");
+    let (fickian, _) = void_under_a_face("Some(Fickian)");
+    eprintln!(
+        "void under the face: {gap:.3e} m²/m at t = 0; mean over [0.5, 1] s: {none:.3e} without \
+         shifting, {fickian:.3e} with Fickian shifting"
+    );
+    assert!(fickian < 0.2 * gap, "{fickian} of {gap}");
+    assert!(
+        fickian < 0.5 * none,
+        "{fickian} against {none} without shifting"
+    );
+}

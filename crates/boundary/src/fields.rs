@@ -41,7 +41,9 @@
 //!    the notch span 6.5e-4 → 3.3e-4 m²/m (mean of 1–4 s), draft error 1.8 % → 0.87 %. Where
 //!    the fluid fills the node's support (χ = 1) nothing changes. It does not undo a void
 //!    already spread into the packing (a gap left at t = 0 under a fixed face closes to the
-//!    same sparse layer with or without it).
+//!    same sparse layer with or without it); Fickian particle shifting with the ghosts as
+//!    filled space does (`marea_fluid::shifting`, `numerics.shifting: Some(Fickian)`;
+//!    body_drop uses it: draft error 1.7 % → 0.09 % at D/Δx = 12).
 //! 4. e_s = e* (∂e/∂n = 0).
 
 use marea_kernels::Kernel;

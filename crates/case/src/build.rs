@@ -361,6 +361,7 @@ impl Case {
             .collect();
         cfg.shifting = nm.shifting.map(|s| match s {
             crate::ShiftingChoice::Sun2017 => marea_fluid::Shifting::sun2017(nm.cfl, u_max / c0),
+            crate::ShiftingChoice::Fickian => marea_fluid::Shifting::fickian(nm.cfl, u_max / c0),
         });
 
         let limits = cfg.time_step_limits(u_max);

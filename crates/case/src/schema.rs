@@ -109,8 +109,14 @@ pub enum IntegratorChoice {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ShiftingChoice {
     /// δ⁺-SPH particle shifting of Sun et al. 2017 (CMAME 315) with β = CFL · U_max/c0,
-    /// R = 0.2, n = 4; see `marea_fluid::shifting`.
+    /// R = 0.2, n = 4; see `marea_fluid::shifting`. Not with solids (its anti-clustering term
+    /// destabilises the square lattice next to the ghosts; see `Shifting::fickian`).
     Sun2017,
+    /// Fickian shifting (Lind et al. 2012, JCP 231): Sun et al. 2017 without the
+    /// anti-clustering term (R = 0), β = CFL · U_max/c0; ghosts of solids count as filled
+    /// space. The choice for scenes with solids, e.g. a body entering the water, whose entry
+    /// leaves a sparse layer next to the hull (see `marea_fluid::shifting`).
+    Fickian,
 }
 
 /// Numerical options of the δ-SPH scheme (SPEC §3).

@@ -106,7 +106,8 @@ impl Case {
                 self.numerics.shifting = match value {
                     "None" => None,
                     "Sun2017" | "Some(Sun2017)" => Some(crate::ShiftingChoice::Sun2017),
-                    _ => return Err(bad("None or Sun2017")),
+                    "Fickian" | "Some(Fickian)" => Some(crate::ShiftingChoice::Fickian),
+                    _ => return Err(bad("None, Sun2017 or Fickian")),
                 }
             }
             "numerics.wall_contact" => {

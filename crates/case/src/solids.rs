@@ -768,13 +768,13 @@ impl Case {
                 body: driven,
             });
         }
-        if !out.is_empty() && self.numerics.shifting.is_some() {
+        if !out.is_empty() && self.numerics.shifting == Some(crate::ShiftingChoice::Sun2017) {
             return Err(invalid(
                 o,
                 "numerics.shifting",
-                format!("{:?}", self.numerics.shifting),
-                "particle shifting does not yet include the ghost particles of solids: next to a wall it would see a free surface and push particles into it",
-                "set shifting: None for scenes with solids",
+                "Some(Sun2017)",
+                "the anti-clustering term of Sun2017 prefers a hexagonal packing and fights the square lattice of the ghost particles: a tank at rest starts to flow (0.28 m/s within 1.6 s at H/Δx = 20)",
+                "use shifting: Some(Fickian) (no anti-clustering term) or None for scenes with solids",
             ));
         }
         Ok(out)

@@ -6,10 +6,14 @@
 //! ν > 0 (every sum active). Throughput is reported in particles per iteration, so criterion's
 //! "elements/s" is particle-steps/s (or particle-evaluations/s).
 //!
+//! `rk4_step_fickian` is the same step followed by the Fickian particle shifting
+//! ([`marea_fluid::Shifting::fickian`], three gather passes), for the cost of the option.
+//!
 //! Set `MAREA_BENCH_SIZES=10000,100000` to choose the sizes.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use marea_fluid::scenes::disordered_periodic_box;
+use marea_fluid::{Fluid, Shifting};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -25,8 +29,14 @@ fn bench(c: &mut Criterion) {
                 black_box(f.evaluate_rates().unwrap());
             })
         });
+        let mut cfg = f.config().clone();
+        cfg.shifting = Some(Shifting::fickian(1.0, 0.1));
+        let mut shifted = Fluid::new(cfg, f.particles().clone()).unwrap();
         g.bench_function(BenchmarkId::new("rk4_step", np), |b| {
             b.iter(|| black_box(f.step(f64::INFINITY).unwrap()))
+        });
+        g.bench_function(BenchmarkId::new("rk4_step_fickian", np), |b| {
+            b.iter(|| black_box(shifted.step(f64::INFINITY).unwrap()))
         });
     }
     g.finish();

@@ -12,8 +12,9 @@
 //! M_i = Σ_j (r_j − r_i) ⊗ ∇_iW_ij V_j (1 in the bulk, ≈ 1/2 on a flat surface),
 //!
 //! * λ_i < [`Shifting::lambda_surface`] (0.4): on the surface or a splash, no shift;
-//! * λ_i < [`Shifting::lambda_bulk`] (0.9): within a kernel support of the surface, only the
-//!   component tangent to the surface is kept, `(I − n ⊗ n) δr_i`, with the outward normal
+//! * λ_i < [`Shifting::lambda_bulk`] (0.9), or a free-surface particle (λ test and scan
+//!   region, [`mark_surface`]) within the kernel support ([`shift_from`]): in the surface's vicinity only the component tangent to
+//!   the surface is kept, `(I − n ⊗ n) δr_i`, with the outward normal
 //!   `n = −Σ_j ∇_iW_ij V_j / |…|`;
 //! * otherwise the full shift.
 //!
@@ -21,7 +22,16 @@
 //! we use the moment matrix directly, which needs no second pass). The shift is capped at
 //! [`Shifting::max_fraction`] Δx. Shifting conserves mass and linear momentum exactly (it moves
 //! particles, not velocities) but not angular momentum or potential energy.
+//!
+//! Next to solids the sums run over the ghost particles too (j over fluid and ghosts, as in
+//! Sun et al. 2017, who also use fixed ghost particles), each with its lattice volume Δx²
+//! whether or not it is active: a wall then counts as filled space, not as a free surface.
+//! A particle closer to a wall than the lattice spacing is pushed away from it, and a fluid
+//! layer sparser than the lattice next to a wall (a void a body's entry leaves under a face)
+//! is filled from the bulk — something the continuity density cannot do, since it has no
+//! memory of the spacing (see `marea_boundary::fields`, item 3).
 
+use crate::ghosts::GhostParticle;
 use crate::rhs::StageParticle;
 use marea_kernels::Kernel;
 use marea_neighbours::NeighbourList;
@@ -39,11 +49,31 @@ pub struct Shifting {
     pub lambda_surface: f64,
     /// Below this λ only the tangential part of the shift is applied (0.9).
     pub lambda_bulk: f64,
+    /// Below this λ a particle may be on the free surface (0.55; a flat surface has
+    /// λ ≈ 0.5), which the scan region of [`mark_surface`] decides: the particles within the
+    /// kernel support of a surface particle get only the tangential part of their shift.
+    pub lambda_free: f64,
     /// Largest shift as a fraction of Δx (0.25).
     pub max_fraction: f64,
 }
 
 impl Shifting {
+    /// Fickian shifting (Lind et al. 2012, JCP 231; Sun et al. 2017 eq. 9 with R = 0: no
+    /// anti-clustering term), the other parameters as [`Shifting::sun2017`]. This is the
+    /// version for scenes with solids. The anti-clustering term weights the nearest
+    /// neighbours (R (W/W(Δx))⁴ = 0.2 at Δx, 0.02 at √2 Δx with the Gaussian kernel at
+    /// h = 1.33 Δx), so it prefers a hexagonal packing to the square lattice. Next to the
+    /// ghosts, which stay on their square lattice, the two never agree: in a hydrostatic tank
+    /// at H/Δx = 20 with ghosts in the sums, R = 0.2 drove a flow of 0.28 m/s at the floor
+    /// within 1.6 s; with R = 0 the tank stays as still as without shifting (0.017 m/s against
+    /// 0.018 m/s, the start-up of the weakly compressible state).
+    pub fn fickian(cfl: f64, mach: f64) -> Self {
+        Self {
+            r: 0.0,
+            ..Self::sun2017(cfl, mach)
+        }
+    }
+
     /// The Sun et al. (2017) parameters for a given CFL number and Mach number U_max/c0.
     pub fn sun2017(cfl: f64, mach: f64) -> Self {
         Self {
@@ -52,30 +82,60 @@ impl Shifting {
             n: 4,
             lambda_surface: 0.4,
             lambda_bulk: 0.9,
+            lambda_free: 0.55,
             max_fraction: 0.25,
         }
     }
 }
 
-/// The shift δr_i of particle `i` (m), from the stage records `s` (positions and volumes).
+/// The ghost neighbours of the fluid particles for [`moments_at`]: the fluid → ghost list of
+/// the step (one row per fluid particle, same order as the stage records), the ghosts at
+/// their end-of-step positions, and the lattice volume Δx² (m²) each one stands for.
+#[derive(Clone, Copy)]
+pub struct ShiftGhosts<'a> {
+    /// Fluid particle → ghosts.
+    pub list: &'a NeighbourList,
+    /// The ghosts (positions used; their fields are not).
+    pub ghosts: &'a [GhostParticle],
+    /// Volume of every ghost, Δx² (m²).
+    pub volume: f64,
+}
+
+/// What the first pass of the shifting finds at one particle (see [`moments_at`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShiftMoments {
+    /// Smallest eigenvalue λ of the kernel moment matrix M_i (1 in the bulk).
+    pub lambda: f64,
+    /// Σ_j ∇_iW_ij V_j (1/m): minus the outward normal's direction near a surface.
+    pub grad: [f64; 2],
+    /// Σ_j [1 + R (W_ij/W(Δx))ⁿ] ∇_iW_ij V_j (1/m), the shift's direction before scaling.
+    pub sum: [f64; 2],
+    /// Whether a ghost lies within the kernel support.
+    pub wall: bool,
+    /// Whether the particle is on the free surface ([`mark_surface`]; false after
+    /// [`moments_at`]).
+    pub surface: bool,
+}
+
+/// First pass: the moments of particle `i` from the stage records `s` (positions and
+/// volumes) and, next to solids, the ghosts `g` (see the module docs).
 #[inline(always)]
-pub fn shift_at<K: Kernel>(
+pub fn moments_at<K: Kernel>(
     i: usize,
     s: &[StageParticle],
     nl: &NeighbourList,
+    g: Option<ShiftGhosts<'_>>,
     k: &K,
     sh: &Shifting,
     w_dx: f64,
-    dx: f64,
-) -> [f64; 2] {
-    let h = k.h();
+) -> ShiftMoments {
     let support2 = k.support() * k.support();
     let (mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0);
     let (mut gx, mut gy) = (0.0, 0.0); // Σ ∇W V
     let (mut sx, mut sy) = (0.0, 0.0); // Σ [1 + R (W/W(Δx))^n] ∇W V
     let inv_wdx = 1.0 / w_dx;
-    for (_, pj, dx_, dy_, r2) in nl.iter_in(i, s, support2) {
-        let fv = k.f(r2) * pj.vol;
+    let mut add = |vol: f64, dx_: f64, dy_: f64, r2: f64| {
+        let fv = k.f(r2) * vol;
         mxx -= fv * dx_ * dx_;
         mxy -= fv * dx_ * dy_;
         myy -= fv * dy_ * dy_;
@@ -85,17 +145,126 @@ pub fn shift_at<K: Kernel>(
         let c = 1.0 + sh.r * (k.w(r2) * inv_wdx).powi(sh.n);
         sx += c * ax;
         sy += c * ay;
+    };
+    for (_, pj, dx_, dy_, r2) in nl.iter_in(i, s, support2) {
+        add(pj.vol, dx_, dy_, r2);
+    }
+    let mut wall = false;
+    if let Some(g) = g {
+        let [xi, yi] = [s[i].x, s[i].y];
+        for (_, _, dx_, dy_, r2) in g.list.iter_from(i, xi, yi, g.ghosts, support2) {
+            add(g.volume, dx_, dy_, r2);
+            wall = true;
+        }
     }
     // Smallest eigenvalue of the symmetric 2×2 moment matrix.
     let tr = 0.5 * (mxx + myy);
     let d = (0.25 * (mxx - myy) * (mxx - myy) + mxy * mxy).sqrt();
-    let lambda = tr - d;
-    if lambda < sh.lambda_surface {
+    ShiftMoments {
+        lambda: tr - d,
+        grad: [gx, gy],
+        sum: [sx, sy],
+        wall,
+        surface: false,
+    }
+}
+
+/// Second pass: whether particle `i`, with moments `mi`, is on the free surface (Marrone,
+/// Colagrossi, Le Touzé & Graziani 2010, JCP 229, §3: λ test, then the umbrella-shaped scan
+/// region). Below [`Shifting::lambda_surface`] it is; at or above [`Shifting::lambda_free`] it
+/// is not; in between it is unless a neighbour (fluid or ghost) lies in the scan region
+/// around T = r_i + h n: |r_j − T| < h where |r_j − r_i| ≥ √2 h, |n·(r_j − T)| + |τ·(r_j − T)|
+/// < h where |r_j − r_i| < √2 h (n the outward normal −Σ∇W V/|…|, τ ⊥ n). The region test
+/// keeps particles inside the fluid whose λ is low only because the packing is disordered
+/// (a vortex core) from counting as surface.
+#[inline(always)]
+pub fn mark_surface<K: Kernel>(
+    i: usize,
+    mi: &ShiftMoments,
+    s: &[StageParticle],
+    nl: &NeighbourList,
+    g: Option<ShiftGhosts<'_>>,
+    k: &K,
+    sh: &Shifting,
+) -> bool {
+    if mi.lambda >= sh.lambda_free {
+        return false;
+    }
+    let [gx, gy] = mi.grad;
+    let norm = (gx * gx + gy * gy).sqrt();
+    if mi.lambda < sh.lambda_surface || norm == 0.0 {
+        return true;
+    }
+    let h = k.h();
+    let (nx, ny) = (-gx / norm, -gy / norm);
+    let support2 = k.support() * k.support();
+    // (dx, dy) = r_i − r_j from the lists; r_j − T = −(dx, dy) − h n.
+    let inside = |dx: f64, dy: f64, r2: f64| {
+        let (tx, ty) = (-dx - h * nx, -dy - h * ny);
+        if r2 >= 2.0 * h * h {
+            tx * tx + ty * ty < h * h
+        } else {
+            (nx * tx + ny * ty).abs() + (-ny * tx + nx * ty).abs() < h
+        }
+    };
+    if nl
+        .iter_in(i, s, support2)
+        .any(|(_, _, dx, dy, r2)| inside(dx, dy, r2))
+    {
+        return false;
+    }
+    if let Some(g) = g {
+        let [xi, yi] = [s[i].x, s[i].y];
+        if g.list
+            .iter_from(i, xi, yi, g.ghosts, support2)
+            .any(|(_, _, dx, dy, r2)| inside(dx, dy, r2))
+        {
+            return false;
+        }
+    }
+    true
+}
+
+/// Third pass: the shift δr_i of particle `i` (m) from the moments `m` of every particle
+/// (first and second passes, same order as `s`). A particle is in the free surface's vicinity
+/// when its own λ is below [`Shifting::lambda_bulk`] or when a free-surface particle
+/// ([`mark_surface`]) lies within its kernel support (Sun et al. 2017, §2.3: the
+/// vicinity is the support of the surface particles); there only the tangential part is
+/// kept. Without the scan, a particle 2.5 Δx under a flat surface (Gaussian kernel, support
+/// 4 Δx), whose support is cut by the surface but whose λ is already 0.97, is pushed up by
+/// the missing neighbours by 0.006 Δx at every step: a tank at rest then rises (measured: a
+/// hydrostatic tank at H/Δx = 20 gained 54 J/m of potential energy in 1.6 s and moved at
+/// 0.4 m/s).
+///
+/// Where the free surface meets a wall (a particle in the vicinity with a ghost in its
+/// support) there is no shift: the ghosts above the waterline fill the wall side of the
+/// support, the normal −Σ∇W V/|…| tilts away from the wall, and the tangential remainder
+/// pushed the contact-line particles along the wall at every step (measured in the same tank:
+/// 0.005 Δx per step at the top corners, a vortex in each corner and E_P + 31 J/m in 1.6 s).
+#[inline(always)]
+pub fn shift_from<K: Kernel>(
+    i: usize,
+    m: &[ShiftMoments],
+    s: &[StageParticle],
+    nl: &NeighbourList,
+    k: &K,
+    sh: &Shifting,
+    dx: f64,
+) -> [f64; 2] {
+    let mi = m[i];
+    if mi.lambda < sh.lambda_surface {
         return [0.0, 0.0];
     }
+    let h = k.h();
+    let support2 = k.support() * k.support();
     let f = -sh.beta * 4.0 * h * h;
-    let (mut ddx, mut ddy) = (f * sx, f * sy);
-    if lambda < sh.lambda_bulk {
+    let (mut ddx, mut ddy) = (f * mi.sum[0], f * mi.sum[1]);
+    let near = mi.lambda < sh.lambda_bulk || nl.iter_in(i, s, support2).any(|(j, ..)| m[j].surface);
+    if near && mi.wall {
+        return [0.0, 0.0];
+    }
+    if near {
+        let [gx, gy] = mi.grad;
         let g = (gx * gx + gy * gy).sqrt();
         if g > 0.0 {
             // Outward normal n = −Σ∇W V/|…|; remove the normal component.

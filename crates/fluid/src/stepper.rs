@@ -5,6 +5,7 @@ use crate::diagnostics::Diagnostics;
 use crate::energy::{EnergyAccount, Powers};
 use crate::ghosts::{GhostBoundary, GhostPairs, GhostParticle, GhostScratch, SolidLoad, StageView};
 use crate::rhs::{self, RhsConstants, StageParticle};
+use crate::shifting::ShiftGhosts;
 use crate::state::Particles;
 use marea_kernels::{Gaussian, Kernel, KernelKind, WendlandC2};
 use marea_neighbours::{CellGrid, GridError, NeighbourList, Periodicity};
@@ -152,6 +153,8 @@ pub struct Fluid {
     gs: GhostScratch,
     /// Energy account (SPEC §7), only when asked for with [`Fluid::enable_energy`].
     energy: Option<Box<EnergyState>>,
+    /// First-pass moments of the particle shifting (scratch, sized once).
+    shift_m: Vec<crate::shifting::ShiftMoments>,
 }
 
 /// The energy account and the RK-weighted powers of the step in progress.
@@ -235,6 +238,7 @@ impl Fluid {
             domain: None,
             gs: GhostScratch::default(),
             energy: None,
+            shift_m: Vec::new(),
         };
         f.acc.resize(n);
         f.rates.resize(n, false);
@@ -697,16 +701,17 @@ impl Fluid {
             Integrator::Rk4 => self.rk4(dt, boundary.as_deref_mut())?,
         }
         self.integrate_powers(dt);
+        // Shifting uses the step's neighbour list, whose periodic images belong to the
+        // unwrapped positions: wrap only afterwards. It comes before the wall contact, which
+        // then also catches a particle the shift moved into a solid.
+        if let Some(sh) = self.cfg.shifting {
+            self.shift(&sh);
+        }
         if let Some(b) = boundary {
             self.wall_contact(b, dt);
         }
         if !self.cfg.damping_zones.is_empty() {
             self.damp(dt);
-        }
-        // Shifting uses the step's neighbour list, whose periodic images belong to the
-        // unwrapped positions: wrap only afterwards.
-        if let Some(sh) = self.cfg.shifting {
-            self.shift(&sh);
         }
         self.wrap_periodic();
         self.time += dt;
@@ -915,8 +920,9 @@ impl Fluid {
         self.gs.contacts
     }
 
-    /// Particle shifting after a step (see [`crate::shifting`]): one gather pass over the
-    /// step's neighbour list (the particles moved less than the skin since it was built).
+    /// Particle shifting after a step (see [`crate::shifting`]): three gather passes over the
+    /// step's neighbour lists, fluid and ghosts (the particles moved less than the skin since
+    /// they were built).
     fn shift(&mut self, sh: &crate::shifting::Shifting) {
         let p = &self.p;
         self.pack.par_iter_mut().enumerate().for_each(|(i, s)| {
@@ -927,35 +933,25 @@ impl Fluid {
         let (h, dx) = (self.cfg.h, self.cfg.dx);
         let pack = &self.pack;
         let list = &self.list;
-        let go = |k: &(dyn Fn(usize) -> [f64; 2] + Sync), gx: &mut [f64], gy: &mut [f64]| {
-            gx.par_iter_mut()
-                .zip(gy.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (a, b))| {
-                    let d = k(i);
-                    *a = d[0];
-                    *b = d[1];
-                });
+        // The ghosts, at the last stage's placement (the end of the step), as filled space.
+        let ghosts = self.gs.active.then(|| ShiftGhosts {
+            list: &self.gs.fluid_to_ghost,
+            ghosts: &self.gs.ghosts,
+            volume: dx * dx,
+        });
+        let pass = ShiftPass {
+            pack,
+            list,
+            ghosts,
+            sh,
+            dx,
         };
+        self.shift_m
+            .resize(pack.len(), crate::shifting::ShiftMoments::default());
+        let (m, sx, sy) = (&mut self.shift_m, &mut self.acc.x, &mut self.acc.y);
         match self.cfg.kernel {
-            KernelKind::Gaussian => {
-                let k = Gaussian::new(h);
-                let w = k.w(dx * dx);
-                go(
-                    &|i| crate::shifting::shift_at(i, pack, list, &k, sh, w, dx),
-                    &mut self.acc.x,
-                    &mut self.acc.y,
-                );
-            }
-            KernelKind::WendlandC2 => {
-                let k = WendlandC2::new(h);
-                let w = k.w(dx * dx);
-                go(
-                    &|i| crate::shifting::shift_at(i, pack, list, &k, sh, w, dx),
-                    &mut self.acc.x,
-                    &mut self.acc.y,
-                );
-            }
+            KernelKind::Gaussian => pass.run(&Gaussian::new(h), m, sx, sy),
+            KernelKind::WendlandC2 => pass.run(&WendlandC2::new(h), m, sx, sy),
         }
         if let Some(e) = self.energy.as_deref_mut() {
             // The shift moves particles: its change of E_P = −Σ m g·r, summed in order.
@@ -1062,6 +1058,47 @@ impl Fluid {
     }
 }
 
+/// The three gather passes of the particle shifting over one step's neighbour lists: the
+/// moments of every particle, the free-surface particles, then the shifts, which look at the
+/// neighbours' surface flags to find the free surface's vicinity (see [`crate::shifting`]).
+struct ShiftPass<'a> {
+    pack: &'a [StageParticle],
+    list: &'a NeighbourList,
+    ghosts: Option<ShiftGhosts<'a>>,
+    sh: &'a crate::shifting::Shifting,
+    dx: f64,
+}
+
+impl ShiftPass<'_> {
+    fn run<K: Kernel>(
+        &self,
+        k: &K,
+        moments: &mut [crate::shifting::ShiftMoments],
+        sx: &mut [f64],
+        sy: &mut [f64],
+    ) {
+        let w = k.w(self.dx * self.dx);
+        moments.par_iter_mut().enumerate().for_each(|(i, m)| {
+            *m = crate::shifting::moments_at(i, self.pack, self.list, self.ghosts, k, self.sh, w);
+        });
+        moments.par_iter_mut().enumerate().for_each(|(i, m)| {
+            m.surface =
+                crate::shifting::mark_surface(i, m, self.pack, self.list, self.ghosts, k, self.sh);
+        });
+        let moments = &*moments;
+        sx.par_iter_mut()
+            .zip(sy.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (a, b))| {
+                let d = crate::shifting::shift_from(
+                    i, moments, self.pack, self.list, k, self.sh, self.dx,
+                );
+                *a = d[0];
+                *b = d[1];
+            });
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1105,6 +1142,47 @@ mod tests {
             f.step(f64::INFINITY).unwrap();
         }
         assert!(f.max_speed() < 1e-10);
+    }
+
+    /// A slab at rest, periodic in x, with a flat free surface on top: no shift. Its top row
+    /// has λ ≈ 0.5 and the rows down to 2.5 Δx have λ < 0.97; without the scan for surface
+    /// particles in the support the row 2.5 Δx deep, with λ = 0.97 but a support cut by the
+    /// surface, rose by 0.006 Δx at every step.
+    #[test]
+    fn shifting_leaves_a_flat_free_surface_alone() {
+        let (nx, ny, dx) = (20usize, 12usize, 0.05);
+        let mut p = Particles::default();
+        for i in 0..nx {
+            for j in 0..ny {
+                let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                p.push(x, y, 0.0, 0.0, 1000.0, dx * dx);
+            }
+        }
+        let mut cfg = FluidConfig::new(dx, 1000.0, 10.0);
+        cfg.periodic = Periodicity {
+            x: Some((0.0, nx as f64 * dx)),
+            y: None,
+        };
+        for sh in [
+            crate::Shifting::sun2017(1.0, 0.1),
+            crate::Shifting::fickian(1.0, 0.1),
+        ] {
+            cfg.shifting = Some(sh);
+            let mut f = Fluid::new(cfg.clone(), p.clone()).unwrap();
+            f.step(f64::INFINITY).unwrap();
+            let q = f.particles();
+            let worst = (0..q.len())
+                .map(|i| {
+                    let k = p.id.iter().position(|&id| id == q.id[i]).unwrap();
+                    let l = nx as f64 * dx;
+                    let ddx = q.x[i] - p.x[k];
+                    (q.y[i] - p.y[k])
+                        .abs()
+                        .max((ddx - l * (ddx / l).round()).abs())
+                })
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-9 * dx, "moved {} Δx with {sh:?}", worst / dx);
+        }
     }
 
     #[test]

@@ -39,7 +39,14 @@
 //!   level: box − hull − Σ m/ρ of the particles in it) and that area over B_wl (the draft it
 //!   is worth), the largest heel.
 //!
-//! Quick tier: D/Δx = 12 over 2.6 s (≈ 45 s wall on 2 cores); full tier: D/Δx ∈ {20, 40} over
+//! The case runs with Fickian particle shifting, the ghosts counted as filled space
+//! (`numerics.shifting: Some(Fickian)`, `marea_fluid::shifting`). Without it the entry left a
+//! sparse layer under the notch roof that the continuity density keeps (its pressure stood
+//! 1 Δx of head above hydrostatic, 6800 Pa/m instead of 9810 across the notch) and the hull
+//! floated high: draft error 1.7 % at D/Δx = 12 (2.6 s), 0.87 % at 20 (4 s); with it
+//! 0.09 % at 12 (the full tier: see its report).
+//!
+//! Quick tier: D/Δx = 12 over 2.6 s (≈ 50 s wall on 2 cores); full tier: D/Δx ∈ {20, 40} over
 //! the case's 4 s.
 
 use crate::metric::{Bound, Metric};
@@ -455,23 +462,6 @@ impl ValidationCase for BodyDrop {
 
     fn error_metrics(&self) -> &'static [&'static str] {
         &["draft_rel_error"]
-    }
-
-    fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
-        &[(
-            "draft_rel_error",
-            "quick tier (D/Δx = 12, 2.6 s): 1.7 % (2.5 % against the measured water level; \
-             4.0 % before a body's ghosts stopped compressing fluid across a void, see \
-             marea_boundary::fields item 3), a void of 5.9e-5 m²/m next to the hull at the end; \
-             at D/Δx = 16 over the same 2.6 s: 1.85 %, a void of 5.9e-4 m²/m (2.0 mm of draft); at \
-             12 over 4 s: 1.5 %, a void of 2.9e-4 m²/m (1.0 mm). \
-             Full tier, D/Δx = 20 over 4 s: 0.87 %, passes (1.8 % before). The void is a \
-             sparse packing the entry leaves next to the hull (under the notch roof): the \
-             continuity density has no memory of the spacing, so a sparse layer whose density \
-             has adjusted is an equilibrium, about 0.25 Δx of draft, hence first order in Δx; \
-             nothing in the model (no shifting with solids, no summation density) undoes it. \
-             Open. `void_area_near_hull` reports it.",
-        )]
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
