@@ -5,10 +5,12 @@
 //!   without walls, and the per-solid ghost powers add up to the ghost total;
 //! * P_V ≤ 0 exactly and P_δ ≤ 0 at leading order (random density noise);
 //! * over a run, the residual ΔE_K + ΔE_P + ΔE_C − ∫ΣP dt is time-integration error: small
-//!   against the energy exchanged and shrinking at fourth order with the time step.
+//!   against the energy exchanged and shrinking at fourth order with the time step;
+//! * with particle shifting next to walls, the potential energy the shifts move is booked
+//!   (`shifting`), so the residual stays time-integration error.
 
 use marea_boundary::{Motion, SlipCondition, Solid, Walls};
-use marea_fluid::{Fluid, GhostBoundary, KernelKind, Particles};
+use marea_fluid::{Fluid, GhostBoundary, KernelKind, Particles, Shifting};
 use marea_tests::{RandomScene, random_fluid};
 use nalgebra::Point2;
 use proptest::prelude::*;
@@ -196,5 +198,24 @@ proptest! {
         let floor = 1e-13 * (e0.kinetic + e0.potential.abs() + exchanged);
         prop_assume!(coarse > 1e3 * floor);
         prop_assert!(fine < coarse / 16.0 + floor, "residual {:e} -> {:e}", coarse, fine);
+    }
+
+    /// Fickian shifting in a walled patch with gravity (the ghosts in the shifting sums): the
+    /// E_P the shifts move is booked, and the residual stays within the bound of
+    /// `residual_is_time_integration_error`, while the booked shifting energy itself is
+    /// larger than that bound (so an unbooked shift would fail).
+    #[test]
+    fn shifting_energy_is_booked(s in scene(), free_slip in any::<bool>()) {
+        let s = RandomScene { periodic: false, gravity: [0.0, -9.81], ..s };
+        let a = random_fluid_for_walls(&s);
+        let mut cfg = a.config().clone();
+        cfg.shifting = Some(Shifting::fickian(1.0, 0.1));
+        let mut a = Fluid::new(cfg, a.particles().clone()).expect("valid random scene");
+        let (dt, _) = a.time_step();
+        let mut w = walls_for(&a, s.n, free_slip);
+        let (worst, exchanged) = residual_run(&mut a, Some(&mut w), 0.5 * dt, 8);
+        let booked = a.energy().unwrap().shifting;
+        prop_assert!(worst < 1e-3 * exchanged, "residual {:e} vs exchanged {:e}", worst, exchanged);
+        prop_assert!(booked.abs() > 1e-3 * exchanged, "shifting {:e} vs exchanged {:e}", booked, exchanged);
     }
 }
