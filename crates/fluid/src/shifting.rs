@@ -13,23 +13,27 @@
 //!
 //! * λ_i < [`Shifting::lambda_surface`] (0.4): on the surface or a splash, no shift;
 //! * λ_i < [`Shifting::lambda_bulk`] (0.9), or a free-surface particle (λ test and scan
-//!   region, [`mark_surface`]) within the kernel support ([`shift_from`]): in the surface's vicinity only the component tangent to
-//!   the surface is kept, `(I − n ⊗ n) δr_i`, with the outward normal
-//!   `n = −Σ_j ∇_iW_ij V_j / |…|`;
+//!   region, [`mark_surface`]) within the kernel support ([`shift_from`]): in the surface's
+//!   vicinity only the component tangent to the surface is kept, `(I − n ⊗ n) δr_i`, with
+//!   the outward normal `n = −Σ_j ∇_iW_ij V_j / |…|`; none where that vicinity touches a
+//!   wall;
 //! * otherwise the full shift.
 //!
-//! These thresholds are ours (the paper detects the surface with λ < 0.55 and a scan region;
-//! we use the moment matrix directly, which needs no second pass). The shift is capped at
-//! [`Shifting::max_fraction`] Δx. Shifting conserves mass and linear momentum exactly (it moves
-//! particles, not velocities) but not angular momentum or potential energy.
+//! Three gather passes per step: the moments of every particle ([`moments_at`]), the
+//! free-surface particles ([`mark_surface`], Marrone et al. 2010's λ test and scan region,
+//! the paper's choice too), the shifts ([`shift_from`]). The thresholds 0.4 and 0.9 are ours.
+//! The shift is capped at [`Shifting::max_fraction`] Δx. Shifting conserves mass and linear
+//! momentum exactly (it moves particles, not velocities) but not angular momentum or
+//! potential energy; the stepper books the potential energy it moves.
 //!
-//! Next to solids the sums run over the ghost particles too (j over fluid and ghosts, as in
-//! Sun et al. 2017, who also use fixed ghost particles), each with its lattice volume Δx²
-//! whether or not it is active: a wall then counts as filled space, not as a free surface.
-//! A particle closer to a wall than the lattice spacing is pushed away from it, and a fluid
-//! layer sparser than the lattice next to a wall (a void a body's entry leaves under a face)
-//! is filled from the bulk — something the continuity density cannot do, since it has no
-//! memory of the spacing (see `marea_boundary::fields`, item 3).
+//! Next to solids the sums run over the ghost particles too (j over fluid and ghosts), each
+//! with its lattice volume Δx² whether or not it is active: a wall then counts as filled
+//! space, not as a free surface. A particle closer to a wall than the lattice spacing is
+//! pushed away from it, and a fluid layer sparser than the lattice next to a wall (a void a
+//! body's entry leaves under a face) is filled from the bulk — something the continuity
+//! density cannot do, since it has no memory of the spacing (see `marea_boundary::fields`,
+//! item 3). With solids use [`Shifting::fickian`] (R = 0): the anti-clustering term fights
+//! the ghosts' square lattice.
 
 use crate::ghosts::GhostParticle;
 use crate::rhs::StageParticle;

@@ -44,7 +44,9 @@
 //! sparse layer under the notch roof that the continuity density keeps (its pressure stood
 //! 1 Δx of head above hydrostatic, 6800 Pa/m instead of 9810 across the notch) and the hull
 //! floated high: draft error 1.7 % at D/Δx = 12 (2.6 s), 0.87 % at 20 (4 s); with it
-//! 0.09 % at 12 (the full tier: see its report).
+//! 0.09 % at 12, 0.84 % at 20 and 0.20 % at 40. The figure at 12 holds a cancellation of
+//! static offsets; from 20 to 40 the free surface the gauges measure comes down to the level
+//! the particle volumes imply (1.5 mm → 0.7 mm above it) and the error with it.
 //!
 //! Quick tier: D/Δx = 12 over 2.6 s (≈ 50 s wall on 2 cores); full tier: D/Δx ∈ {20, 40} over
 //! the case's 4 s.
