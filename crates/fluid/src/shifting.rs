@@ -138,6 +138,7 @@ pub fn moments_at<K: Kernel>(
     let (mut gx, mut gy) = (0.0, 0.0); // Σ ∇W V
     let (mut sx, mut sy) = (0.0, 0.0); // Σ [1 + R (W/W(Δx))^n] ∇W V
     let inv_wdx = 1.0 / w_dx;
+    let anti_clustering = sh.r != 0.0;
     let mut add = |vol: f64, dx_: f64, dy_: f64, r2: f64| {
         let fv = k.f(r2) * vol;
         mxx -= fv * dx_ * dx_;
@@ -146,7 +147,12 @@ pub fn moments_at<K: Kernel>(
         let (ax, ay) = (fv * dx_, fv * dy_);
         gx += ax;
         gy += ay;
-        let c = 1.0 + sh.r * (k.w(r2) * inv_wdx).powi(sh.n);
+        // Fickian (R = 0) needs no kernel value: skip W and its power.
+        let c = if anti_clustering {
+            1.0 + sh.r * (k.w(r2) * inv_wdx).powi(sh.n)
+        } else {
+            1.0
+        };
         sx += c * ax;
         sy += c * ay;
     };
