@@ -13,10 +13,9 @@
 //!
 //! * λ_i < [`Shifting::lambda_surface`] (0.4): on the surface or a splash, no shift;
 //! * λ_i < [`Shifting::lambda_bulk`] (0.9), or a free-surface particle (λ test and scan
-//!   region, [`mark_surface`]) within the kernel support ([`shift_from`]): in the surface's
-//!   vicinity only the component tangent to the surface is kept, `(I − n ⊗ n) δr_i`, with
-//!   the outward normal `n = −Σ_j ∇_iW_ij V_j / |…|`; none where that vicinity touches a
-//!   wall;
+//!   region, [`mark_surface`]) within the kernel support ([`shift_from`]): only the component
+//!   tangent to the surface is kept, `(I − n ⊗ n) δr_i`, with the outward normal
+//!   `n = −Σ_j ∇_iW_ij V_j / |…|`; none at all if a ghost is in the support as well;
 //! * otherwise the full shift.
 //!
 //! Three gather passes per step: the moments of every particle ([`moments_at`]), the
@@ -51,12 +50,12 @@ pub struct Shifting {
     pub n: i32,
     /// Below this λ the particle is on the free surface and is not shifted (0.4).
     pub lambda_surface: f64,
-    /// Below this λ only the tangential part of the shift is applied (0.9).
-    pub lambda_bulk: f64,
     /// Below this λ a particle may be on the free surface (0.55; a flat surface has
     /// λ ≈ 0.5), which the scan region of [`mark_surface`] decides: the particles within the
     /// kernel support of a surface particle get only the tangential part of their shift.
     pub lambda_free: f64,
+    /// Below this λ only the tangential part of the shift is applied (0.9).
+    pub lambda_bulk: f64,
     /// Largest shift as a fraction of Δx (0.25).
     pub max_fraction: f64,
 }
@@ -68,9 +67,11 @@ impl Shifting {
     /// neighbours (R (W/W(Δx))⁴ = 0.2 at Δx, 0.02 at √2 Δx with the Gaussian kernel at
     /// h = 1.33 Δx), so it prefers a hexagonal packing to the square lattice. Next to the
     /// ghosts, which stay on their square lattice, the two never agree: in a hydrostatic tank
-    /// at H/Δx = 20 with ghosts in the sums, R = 0.2 drove a flow of 0.28 m/s at the floor
-    /// within 1.6 s; with R = 0 the tank stays as still as without shifting (0.017 m/s against
-    /// 0.018 m/s, the start-up of the weakly compressible state).
+    /// at H/Δx = 20 with ghosts in the sums, R = 0.2 drove a flow at the floor of 0.28 m/s at
+    /// 1.6 s (largest speed at that time); with R = 0 the tank stays as still as without
+    /// shifting (0.017 m/s against 0.018 m/s at 1.6 s, the start-up of the weakly
+    /// compressible state; `fickian_shifting_keeps_a_tank_at_rest` takes the largest speed
+    /// over [1.2, 1.6] s: 0.30 m/s with R = 0.2, 0.024 m/s with R = 0).
     pub fn fickian(cfl: f64, mach: f64) -> Self {
         Self {
             r: 0.0,
@@ -93,8 +94,10 @@ impl Shifting {
 }
 
 /// The ghost neighbours of the fluid particles for [`moments_at`]: the fluid → ghost list of
-/// the step (one row per fluid particle, same order as the stage records), the ghosts at
-/// their end-of-step positions, and the lattice volume Δx² (m²) each one stands for.
+/// the step (one row per fluid particle, same order as the stage records), the ghosts as the
+/// last Runge–Kutta stage placed them (at t + Δt; for a free body at the pose its last stage
+/// predicted, O(Δt² a) from the final one), and the lattice volume Δx² (m²) each one stands
+/// for.
 #[derive(Clone, Copy)]
 pub struct ShiftGhosts<'a> {
     /// Fluid particle → ghosts.
@@ -236,21 +239,27 @@ pub fn mark_surface<K: Kernel>(
 }
 
 /// Third pass: the shift δr_i of particle `i` (m) from the moments `m` of every particle
-/// (first and second passes, same order as `s`). A particle is in the free surface's vicinity
-/// when its own λ is below [`Shifting::lambda_bulk`] or when a free-surface particle
-/// ([`mark_surface`]) lies within its kernel support (Sun et al. 2017, §2.3: the
-/// vicinity is the support of the surface particles); there only the tangential part is
-/// kept. Without the scan, a particle 2.5 Δx under a flat surface (Gaussian kernel, support
-/// 4 Δx), whose support is cut by the surface but whose λ is already 0.97, is pushed up by
-/// the missing neighbours by 0.006 Δx at every step: a tank at rest then rises (measured: a
-/// hydrostatic tank at H/Δx = 20 gained 54 J/m of potential energy in 1.6 s and moved at
-/// 0.4 m/s).
+/// (first and second passes, same order as `s`). A particle keeps only the tangential part of
+/// its shift when its own λ is below [`Shifting::lambda_bulk`] or when a free-surface
+/// particle ([`mark_surface`]) lies within its kernel support (Sun et al. 2017, §2.3: the
+/// vicinity is the support of the surface particles). Without the scan, a particle 2.5 Δx
+/// under a flat surface (Gaussian kernel, support 4 Δx), whose support is cut by the surface
+/// while its λ is already 0.97, is pushed up by the missing neighbours by 0.006 Δx at every
+/// step: a tank at rest then rises (measured: a hydrostatic tank at H/Δx = 20 gained 54 J/m
+/// of potential energy in 1.6 s and moved at 0.4 m/s at its end).
 ///
-/// Where the free surface meets a wall (a particle in the vicinity with a ghost in its
-/// support) there is no shift: the ghosts above the waterline fill the wall side of the
-/// support, the normal −Σ∇W V/|…| tilts away from the wall, and the tangential remainder
+/// Where either condition holds and a ghost is in the support there is no shift at all:
+/// where the free surface meets a wall, the ghosts above the waterline fill the wall side of
+/// the support, the normal −Σ∇W V/|…| tilts away from the wall, and the tangential remainder
 /// pushed the contact-line particles along the wall at every step (measured in the same tank:
 /// 0.005 Δx per step at the top corners, a vortex in each corner and E_P + 31 J/m in 1.6 s).
+///
+/// Known limitation: a low λ next to a wall can also mean a void in the fluid (the first two
+/// rows under a one-row gap have λ = 0.73 and 0.80), and those rows are not shifted either;
+/// the rows beyond and the flow fill the void. Freezing only the surface's vicinity (the
+/// λ_bulk test dropped) fills such a gap completely and brings taylor_green's decay error
+/// from 5.9 % to 0.04 %, but body_drop's draft error then reads 0.88 % at D/Δx = 12 and
+/// 1.17 % at 20 (the gate is 1 %), against 0.09 % and 0.84 % with this rule: not adopted.
 #[inline(always)]
 pub fn shift_from<K: Kernel>(
     i: usize,

@@ -933,7 +933,7 @@ impl Fluid {
         let (h, dx) = (self.cfg.h, self.cfg.dx);
         let pack = &self.pack;
         let list = &self.list;
-        // The ghosts, at the last stage's placement (the end of the step), as filled space.
+        // The ghosts as the last stage placed them (t + Δt), as filled space.
         let ghosts = self.gs.active.then(|| ShiftGhosts {
             list: &self.gs.fluid_to_ghost,
             ghosts: &self.gs.ghosts,
@@ -1024,11 +1024,18 @@ impl Fluid {
     pub fn bytes_per_particle(&self) -> f64 {
         // Particles: 7 f64 + 1 u32; stage record: 8 f64; accumulator: 6 f64 (also the
         // permutation and shift scratch); rates: 4 f64 (also the gradient scratch); id
-        // permutation buffer: u32; grid: 3 u32; the Verlet list (entries in use).
+        // permutation buffer: u32; grid: 3 u32; the Verlet list (entries in use); with
+        // shifting, its moments (one `ShiftMoments` each).
         let f64s = 7 + 8 + 6 + 4;
         let u32s = 1 + 1 + 3;
         let n = self.p.len().max(1) as f64;
-        (f64s * 8 + u32s * 4) as f64 + 4.0 * (self.list.pairs() + self.p.len() + 1) as f64 / n
+        let shift = if self.cfg.shifting.is_some() {
+            std::mem::size_of::<crate::shifting::ShiftMoments>()
+        } else {
+            0
+        };
+        (f64s * 8 + u32s * 4 + shift) as f64
+            + 4.0 * (self.list.pairs() + self.p.len() + 1) as f64 / n
     }
 
     /// Load of the fluid on each solid over the last step (RK4-weighted average of the stage
@@ -1145,9 +1152,9 @@ mod tests {
     }
 
     /// A slab at rest, periodic in x, with a flat free surface on top: no shift. Its top row
-    /// has λ ≈ 0.5 and the rows down to 2.5 Δx have λ < 0.97; without the scan for surface
-    /// particles in the support the row 2.5 Δx deep, with λ = 0.97 but a support cut by the
-    /// surface, rose by 0.006 Δx at every step.
+    /// has λ ≈ 0.5, the next 0.77; the row 2.5 Δx deep has λ = 0.97 but a support cut by the
+    /// surface, and without the scan for surface particles in the support it rose by
+    /// 0.006 Δx at every step.
     #[test]
     fn shifting_leaves_a_flat_free_surface_alone() {
         let (nx, ny, dx) = (20usize, 12usize, 0.05);
