@@ -124,6 +124,28 @@ pub struct ShiftMoments {
     pub surface: bool,
 }
 
+/// The neighbours of particle `i` within the support (radius² `support2`), fluid first, then
+/// the ghosts of `g`: `(V_j, r_i − r_j (x, y), |r_i − r_j|², ghost?)`. Used by the
+/// candidates' scan of [`mark_surface`] (only particles with λ < λ_free).
+#[inline(always)]
+fn neighbours<'a>(
+    i: usize,
+    s: &'a [StageParticle],
+    nl: &'a NeighbourList,
+    g: Option<ShiftGhosts<'a>>,
+    support2: f64,
+) -> impl Iterator<Item = (f64, f64, f64, f64, bool)> + 'a {
+    let fluid = nl
+        .iter_in(i, s, support2)
+        .map(|(_, pj, dx, dy, r2)| (pj.vol, dx, dy, r2, false));
+    let ghosts = g.into_iter().flat_map(move |g| {
+        g.list
+            .iter_from(i, s[i].x, s[i].y, g.ghosts, support2)
+            .map(move |(_, _, dx, dy, r2)| (g.volume, dx, dy, r2, true))
+    });
+    fluid.chain(ghosts)
+}
+
 /// First pass: the moments of particle `i` from the stage records `s` (positions and
 /// volumes) and, next to solids, the ghosts `g` (see the module docs).
 #[inline(always)]
@@ -159,6 +181,7 @@ pub fn moments_at<K: Kernel>(
         sx += c * ax;
         sy += c * ay;
     };
+    // Two plain loops rather than `neighbours`: this pass runs for every particle.
     for (_, pj, dx_, dy_, r2) in nl.iter_in(i, s, support2) {
         add(pj.vol, dx_, dy_, r2);
     }
@@ -220,22 +243,7 @@ pub fn mark_surface<K: Kernel>(
             (nx * tx + ny * ty).abs() + (-ny * tx + nx * ty).abs() < h
         }
     };
-    if nl
-        .iter_in(i, s, support2)
-        .any(|(_, _, dx, dy, r2)| inside(dx, dy, r2))
-    {
-        return false;
-    }
-    if let Some(g) = g {
-        let [xi, yi] = [s[i].x, s[i].y];
-        if g.list
-            .iter_from(i, xi, yi, g.ghosts, support2)
-            .any(|(_, _, dx, dy, r2)| inside(dx, dy, r2))
-        {
-            return false;
-        }
-    }
-    true
+    !neighbours(i, s, nl, g, support2).any(|(_, dx, dy, r2, _)| inside(dx, dy, r2))
 }
 
 /// Third pass: the shift δr_i of particle `i` (m) from the moments `m` of every particle
