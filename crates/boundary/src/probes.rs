@@ -16,7 +16,7 @@
 //! periodic boundaries.
 
 use marea_fluid::{Fluid, GhostParticle};
-use marea_kernels::{Gaussian, Kernel, KernelKind, WendlandC2};
+use marea_kernels::{Kernel, KernelKind, with_kernel};
 
 use crate::interpolation::{InterpolationParams, Method, MlsAccumulator};
 use crate::search::PointGrid;
@@ -71,10 +71,7 @@ impl Sampler {
 
     /// Pressure at `(x, y)` (Pa), or `None` when no fluid is within the kernel support.
     pub fn pressure(&self, x: f64, y: f64) -> Option<f64> {
-        match self.kernel {
-            KernelKind::Gaussian => self.pressure_with(&Gaussian::new(self.h), x, y),
-            KernelKind::WendlandC2 => self.pressure_with(&WendlandC2::new(self.h), x, y),
-        }
+        with_kernel!(self.kernel, self.h, |k| self.pressure_with(k, x, y))
     }
 
     fn sums<K: Kernel>(&self, k: &K, x: f64, y: f64) -> (f64, f64) {
@@ -118,11 +115,7 @@ impl Sampler {
     /// Free-surface elevation (m) on the vertical line `x` within `[y_min, y_max]`: `y_max`
     /// when the fluid fills the line's top, `None` when there is no fluid on the line.
     pub fn elevation(&self, x: f64, y_min: f64, y_max: f64) -> Option<f64> {
-        match self.kernel {
-            KernelKind::Gaussian => self.elevation_with(&Gaussian::new(self.h), x, y_min, y_max),
-            KernelKind::WendlandC2 => {
-                self.elevation_with(&WendlandC2::new(self.h), x, y_min, y_max)
-            }
-        }
+        with_kernel!(self.kernel, self.h, |k| self
+            .elevation_with(k, x, y_min, y_max))
     }
 }

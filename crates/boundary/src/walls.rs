@@ -16,7 +16,7 @@
 use marea_fluid::{
     Contact, FluidConfig, GhostBoundary, GhostParticle, KernelKind, Periodicity, StageView,
 };
-use marea_kernels::{Gaussian, Kernel, WendlandC2};
+use marea_kernels::{Kernel, with_kernel};
 use nalgebra::{Isometry2, Point2, Vector2};
 use rayon::prelude::*;
 
@@ -143,10 +143,7 @@ impl Walls {
     ) -> Result<usize, BoundaryError> {
         let depth = self.kernel.support_over_h() * self.h;
         let full = GhostSet::generate_on(&solid, &Lattice::new(lattice_origin, self.dx)?, depth)?;
-        let gamma_full = match self.kernel {
-            KernelKind::Gaussian => ghost_presence(&full, &Gaussian::new(self.h)),
-            KernelKind::WendlandC2 => ghost_presence(&full, &WendlandC2::new(self.h)),
-        };
+        let gamma_full = with_kernel!(self.kernel, self.h, |k| ghost_presence(&full, k));
         let inside = |r: Option<(f64, f64)>, v: f64| r.is_none_or(|(l, h)| (l..h).contains(&v));
         let keep: Vec<usize> = (0..full.len())
             .filter(|&k| inside(self.periodic.x, full.x[k]) && inside(self.periodic.y, full.y[k]))
@@ -422,10 +419,7 @@ impl GhostBoundary for Walls {
 
     fn fields(&mut self, view: &StageView<'_>, ghosts: &mut [GhostParticle]) {
         self.states_at(view.time);
-        match self.kernel {
-            KernelKind::Gaussian => self.fields_with(&Gaussian::new(self.h), view, ghosts),
-            KernelKind::WendlandC2 => self.fields_with(&WendlandC2::new(self.h), view, ghosts),
-        }
+        with_kernel!(self.kernel, self.h, |k| self.fields_with(k, view, ghosts))
     }
 
     fn contact(&mut self, t: f64, c: &mut Contact<'_>) -> usize {

@@ -350,6 +350,10 @@ impl Case {
             y: self.domain.periodic_y,
         };
         cfg.max_density_deviation = nm.max_density_deviation;
+        cfg.density_gradient = match nm.density_gradient {
+            crate::DensityGradientChoice::EveryStage => marea_fluid::DensityGradient::EveryStage,
+            crate::DensityGradientChoice::StepStart => marea_fluid::DensityGradient::StepStart,
+        };
         cfg.damping_zones = nm
             .damping_zones
             .iter()

@@ -25,10 +25,10 @@ pub use bodies::SceneBody;
 pub use build::poisson_rectangle;
 pub use error::{CaseError, SCHEMA_FIX};
 pub use schema::{
-    BodyMotionSpec, BodySpec, Case, DampingZoneSpec, DofSpec, Domain, EnergySpec, Gauge,
-    GhostDivergence, Initial, IntegratorChoice, InternalMassSpec, Kernel, LoadSpec, LockSpec,
-    MassSpec, MotionSpec, Numerics, OutputSpec, PaddleSpec, Physics, Pressure, Probe,
-    ProbeReference, Region, Resolution, Shape, ShiftingChoice, SolidSpec, SpringSpec, Vec2,
+    BodyMotionSpec, BodySpec, Case, DampingZoneSpec, DensityGradientChoice, DofSpec, Domain,
+    EnergySpec, Gauge, GhostDivergence, Initial, IntegratorChoice, InternalMassSpec, Kernel,
+    LoadSpec, LockSpec, MassSpec, MotionSpec, Numerics, OutputSpec, PaddleSpec, Physics, Pressure,
+    Probe, ProbeReference, Region, Resolution, Shape, ShiftingChoice, SolidSpec, SpringSpec, Vec2,
     WallCondition, polygon_contains,
 };
 pub use set::SET_KEYS;

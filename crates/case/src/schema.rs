@@ -170,6 +170,21 @@ pub struct Numerics {
     /// `marea_boundary::DivergenceMirror`.
     #[serde(default)]
     pub ghost_divergence: GhostDivergence,
+    /// When the δ-term's renormalised density gradient is computed: `EveryStage` (default,
+    /// the δ-SPH reference) or `StepStart` (once per step, reused by the later RK stages:
+    /// faster, beyond the thesis; see `marea_fluid::DensityGradient`).
+    #[serde(default)]
+    pub density_gradient: DensityGradientChoice,
+}
+
+/// When the δ-term's density gradient is computed (see `marea_fluid::DensityGradient`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DensityGradientChoice {
+    /// At every Runge–Kutta stage (the δ-SPH reference).
+    #[default]
+    EveryStage,
+    /// Once per step, from the step's start state (one gradient pass per step).
+    StepStart,
 }
 
 /// The ghost velocity in the continuity equation (see `marea_boundary::DivergenceMirror`).

@@ -5,7 +5,7 @@ use crate::schema::{Case, Kernel};
 use std::path::PathBuf;
 
 /// The keys [`Case::set`] accepts (`constants.NAME` for any constant name).
-pub const SET_KEYS: [&str; 22] = [
+pub const SET_KEYS: [&str; 23] = [
     "resolution",
     "resolution.divisions",
     "resolution.length",
@@ -23,6 +23,7 @@ pub const SET_KEYS: [&str; 22] = [
     "numerics.wall_contact",
     "numerics.ghost_divergence",
     "numerics.max_density_deviation",
+    "numerics.density_gradient",
     "output.energy",
     "output.dir",
     "output.series",
@@ -115,6 +116,13 @@ impl Case {
                     "true" => true,
                     "false" => false,
                     _ => return Err(bad("true or false")),
+                }
+            }
+            "numerics.density_gradient" => {
+                self.numerics.density_gradient = match value {
+                    "EveryStage" => crate::schema::DensityGradientChoice::EveryStage,
+                    "StepStart" => crate::schema::DensityGradientChoice::StepStart,
+                    _ => return Err(bad("EveryStage or StepStart")),
                 }
             }
             "numerics.ghost_divergence" => {

@@ -11,8 +11,7 @@
 //! (M g H/2 for a standing wave of energy ≪ M g H) would make the gate empty.
 
 use crate::mls::{self, MlsDecomposition, MlsError, MlsGridConfig, MlsInput};
-use marea_fluid::{EnergyAccount, Fluid, KernelKind, Powers};
-use marea_kernels::{Gaussian, WendlandC2};
+use marea_fluid::{EnergyAccount, Fluid, Powers};
 
 /// One row of the budget (energies J/m, powers W/m, all per unit depth).
 #[derive(Clone, Debug, PartialEq)]
@@ -230,8 +229,5 @@ pub fn decompose_fluid(fluid: &Fluid, cfg: &MlsGridConfig) -> Result<MlsDecompos
         periodic: c.periodic,
     };
     let mu = c.rho0 * c.nu;
-    match c.kernel {
-        KernelKind::Gaussian => mls::decompose(&input, &Gaussian::new(c.h), mu, cfg),
-        KernelKind::WendlandC2 => mls::decompose(&input, &WendlandC2::new(c.h), mu, cfg),
-    }
+    marea_kernels::with_kernel!(c.kernel, c.h, |k| mls::decompose(&input, k, mu, cfg))
 }

@@ -12,6 +12,21 @@ pub enum Integrator {
     Rk4,
 }
 
+/// When the renormalised density gradient ⟨∇ρ⟩^L of the δ-term (SPEC §3) is computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DensityGradient {
+    /// At every Runge–Kutta stage, from that stage's state (the δ-SPH reference, Antuono et
+    /// al. 2010): one extra pass over the neighbours per stage.
+    #[default]
+    EveryStage,
+    /// Once per step, from the state at its start, and reused by the later stages (an option
+    /// beyond the thesis, for speed: one gradient pass per step instead of four with RK4).
+    /// The δ-term is O(h²) and ⟨∇ρ⟩ changes by O(Δt) within a step, so the δ-term changes
+    /// by O(δ h c0 Δt |∂∇ρ/∂t|); hydrostatic states, whose gradient does not change, are
+    /// unaffected.
+    StepStart,
+}
+
 /// Everything the δ-SPH right-hand side and time stepper need (SPEC §3). SI units.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FluidConfig {
@@ -47,6 +62,8 @@ pub struct FluidConfig {
     /// Damping zones (absorbing beaches) along x; empty (default): none. Where zones
     /// overlap their rates add.
     pub damping_zones: Vec<DampingZone>,
+    /// When the δ-term's density gradient is computed (default every stage).
+    pub density_gradient: DensityGradient,
 }
 
 /// A damping zone along x (an absorbing beach for waves): after each step the velocity of the
@@ -106,6 +123,7 @@ impl FluidConfig {
             max_density_deviation: 0.3,
             shifting: None,
             damping_zones: Vec::new(),
+            density_gradient: DensityGradient::EveryStage,
         }
     }
 

@@ -6,7 +6,7 @@
 //! the fluid puts on it ([`SolidLoad`]). Ghost–ghost pairs never occur: the fluid only sums
 //! over fluid rows.
 
-use crate::rhs::{RhsConstants, StageParticle};
+use crate::rhs::{RhsConstants, StageParticle, pressure_pair, velocity_projection, viscous_pi};
 use marea_kernels::Kernel;
 use marea_neighbours::{NeighbourList, Positioned};
 use rayon::prelude::*;
@@ -141,6 +141,11 @@ impl<'a> StageView<'a> {
     }
 }
 
+/// What a [`GhostBoundary`] reports from a step's stages (e.g. a body whose dynamics became
+/// non-finite): the step stops and [`crate::Fluid::step_with`] returns it as
+/// [`crate::FluidError::Boundary`], the fluid keeping its state from the step's start.
+pub type BoundaryError = Box<dyn std::error::Error + Send + Sync>;
+
 /// The solids of a scene, as the fluid stepper needs them (the boundary crate implements it;
 /// the runner passes it to [`crate::Fluid::step_with`]). The ghosts and their order are fixed
 /// for the run; indices `k` run over all ghosts of all solids.
@@ -171,11 +176,20 @@ pub trait GhostBoundary: Sync {
     /// A step of length `dt` (s) starts at time `t` (called before the grid is built and the
     /// ghosts placed for the step; default: nothing). A coupler of free bodies stores the
     /// step's start state here.
-    fn begin_step(&mut self, _t: f64, _dt: f64) {}
+    fn begin_step(&mut self, _t: f64, _dt: f64) -> Result<(), BoundaryError> {
+        Ok(())
+    }
     /// The loads of one stage, for solids whose motion depends on them (default: ignored).
     /// A coupler advances its bodies here (SPEC §6: the body takes the same stage as the
     /// fluid) and the next stage's [`GhostBoundary::place`] puts the ghosts at the new pose.
-    fn stage_loads(&mut self, _stage: usize, _t: f64, _loads: &[SolidLoad]) {}
+    fn stage_loads(
+        &mut self,
+        _stage: usize,
+        _t: f64,
+        _loads: &[SolidLoad],
+    ) -> Result<(), BoundaryError> {
+        Ok(())
+    }
     /// Wall contact after a step ending at time `t` (default: none): moves the particles of
     /// `c` found inside a solid back to its surface and removes their velocity into it,
     /// recording each solid's impulse. Returns the number of particles moved.
@@ -273,7 +287,6 @@ pub fn ghost_loads<K: Kernel>(
     out: &mut Vec<SolidLoad>,
 ) {
     let nb = centres.len();
-    let two_p_ref = 2.0 * (c.pb - c.c02 * c.rho0);
     // Fixed chunks, summed in order afterwards: the result does not depend on the number of
     // threads or on work stealing.
     // `partial` holds one row of nb loads per chunk (reused: no allocation once sized).
@@ -300,7 +313,7 @@ pub fn ghost_loads<K: Kernel>(
                         if fv == 0.0 {
                             continue;
                         }
-                        let psum = (c.c02 * (pi.rho + gs.rho) + two_p_ref) * fv;
+                        let psum = pressure_pair(c, pi.rho, gs.rho) * fv;
                         // Force of s on i (pressure part): −m_i psum r_is / ρ_i; the solid gets
                         // the opposite.
                         let fpx = mi * psum * dx * inv_rho;
@@ -314,12 +327,13 @@ pub fn ghost_loads<K: Kernel>(
                         l.torque_pressure += rx * fpy - ry * fpx;
                         // Power on the fluid: u_i·(−F_p) and the continuity conjugate
                         // m_i p_i/ρ_i² (−ρ_i (u_s − u_i)·r_is F V_s).
-                        let ur_div = (gs.u - pi.u) * dx + (gs.v - pi.v) * dy;
+                        let ur_div = velocity_projection(gs.u - pi.u, gs.v - pi.v, dx, dy);
                         l.power_pressure -=
                             pi.u * fpx + pi.v * fpy + mi * p_i * inv_rho * fv * ur_div;
                         if c.mu != 0.0 {
-                            let ur = (gs.u_visc - pi.u) * dx + (gs.v_visc - pi.v) * dy;
-                            let pi_f = -8.0 * ur / (r2 + c.eps2) * fv;
+                            let ur =
+                                velocity_projection(gs.u_visc - pi.u, gs.v_visc - pi.v, dx, dy);
+                            let pi_f = viscous_pi(ur, r2, c.eps2) * fv;
                             let f = c.mu * inv_rho * mi * pi_f;
                             let (fvx, fvy) = (-f * dx, -f * dy);
                             l.viscous[0] += fvx;

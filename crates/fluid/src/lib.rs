@@ -24,13 +24,14 @@ pub mod ghosts;
 pub mod rhs;
 pub mod scenes;
 pub mod shifting;
+pub mod simd;
 mod state;
 mod stepper;
 
-pub use config::{DampingZone, FluidConfig, Integrator};
+pub use config::{DampingZone, DensityGradient, FluidConfig, Integrator};
 pub use diagnostics::Diagnostics;
 pub use energy::{EnergyAccount, Powers};
-pub use ghosts::{Contact, GhostBoundary, GhostParticle, SolidLoad, StageView};
+pub use ghosts::{BoundaryError, Contact, GhostBoundary, GhostParticle, SolidLoad, StageView};
 pub use marea_kernels::KernelKind;
 pub use marea_neighbours::Periodicity;
 pub use shifting::Shifting;

@@ -8,8 +8,17 @@
 //! 64-byte record per particle ([`StageParticle`]): the pair loop then touches one cache line
 //! and makes one bounds check per neighbour. The particle state itself stays in structure of
 //! arrays ([`crate::Particles`]).
+//!
+//! The pair loops gather [`LANES`] listed neighbours at a time into a [`Block`] of lane
+//! arrays and evaluate the pair terms ([`pressure_pair`], [`velocity_projection`],
+//! [`delta_psi`], [`viscous_pi`], with the branch-free kernel gradient
+//! [`marea_kernels::Kernel::f_lane`]) on whole arrays, so that they compile to SIMD
+//! instructions; [`crate::simd`] runs them with AVX2 where the CPU has it. The fluid and
+//! ghost neighbours go through the same block functions. Lane sums are added in a fixed order,
+//! so each particle's result is independent of the number of threads.
 
 use crate::ghosts::GhostPairs;
+use crate::simd::{Isa, PerParticle};
 use marea_kernels::Kernel;
 use marea_neighbours::{NeighbourList, Positioned};
 use rayon::prelude::*;
@@ -70,10 +79,235 @@ pub struct RhsConstants {
 /// right-angled corner about I/4 (det 1/16); a splash particle with one neighbour has det 0.
 pub const L_DET_MIN: f64 = 1e-3;
 
+/// Neighbours gathered per block of a pair loop: the lane arrays of [`Block`] (four f64, one
+/// AVX2 register; see [`crate::simd`]).
+pub const LANES: usize = 4;
+
+/// The fields a pair loop reads of a neighbour (fluid particle or ghost).
+pub trait PairFields: Positioned {
+    /// `[ρ, V, u, v, ⟨∇ρ⟩_x, ⟨∇ρ⟩_y, u_visc, v_visc]`: density (kg/m³), volume (m²),
+    /// velocity of the continuity and pressure sums (m/s), density gradient (kg/m⁴) and
+    /// velocity of the viscous sums (m/s; the same velocity for a fluid particle).
+    fn pair_fields(&self) -> [f64; 8];
+}
+
+impl PairFields for StageParticle {
+    #[inline(always)]
+    fn pair_fields(&self) -> [f64; 8] {
+        [
+            self.rho, self.vol, self.u, self.v, self.gx, self.gy, self.u, self.v,
+        ]
+    }
+}
+
+impl PairFields for crate::ghosts::GhostParticle {
+    #[inline(always)]
+    fn pair_fields(&self) -> [f64; 8] {
+        [
+            self.rho,
+            self.vol,
+            self.u,
+            self.v,
+            self.gx,
+            self.gy,
+            self.u_visc,
+            self.v_visc,
+        ]
+    }
+}
+
+/// Up to [`LANES`] listed neighbours of one particle, as arrays: `dx, dy` = r_i − r_j (m)
+/// and the [`PairFields`]. Lanes past the end of the row hold zeros: zero volume, so every
+/// term of theirs vanishes (each term carries the factor F V_j). Neighbours beyond the
+/// support are not filtered here: [`Kernel::f_lane`] is 0 for them.
+#[derive(Clone, Copy, Default)]
+pub struct Block {
+    /// x_i − x_j (m).
+    pub dx: [f64; LANES],
+    /// y_i − y_j (m).
+    pub dy: [f64; LANES],
+    /// ρ_j (kg/m³).
+    pub rho: [f64; LANES],
+    /// V_j (m²).
+    pub vol: [f64; LANES],
+    /// u_j (m/s).
+    pub u: [f64; LANES],
+    /// v_j (m/s).
+    pub v: [f64; LANES],
+    /// ⟨∇ρ⟩_j x (kg/m⁴).
+    pub gx: [f64; LANES],
+    /// ⟨∇ρ⟩_j y (kg/m⁴).
+    pub gy: [f64; LANES],
+    /// Viscous velocity of j, x (m/s).
+    pub uv: [f64; LANES],
+    /// Viscous velocity of j, y (m/s).
+    pub vv: [f64; LANES],
+}
+
+/// The blocks of the list row `row` of a particle at `(xi, yi)`, the neighbours read from
+/// `data` (sorted order of the list's build), in the row's order.
+#[inline(always)]
+pub fn blocks<'a, T: PairFields>(
+    row: &'a [u32],
+    nl: &'a NeighbourList,
+    data: &'a [T],
+    xi: f64,
+    yi: f64,
+) -> Blocks<'a, T> {
+    Blocks {
+        chunks: row.chunks(LANES),
+        nl,
+        data,
+        xi,
+        yi,
+    }
+}
+
+/// Iterator of [`Block`]s, see [`blocks`].
+pub struct Blocks<'a, T> {
+    chunks: std::slice::Chunks<'a, u32>,
+    nl: &'a NeighbourList,
+    data: &'a [T],
+    xi: f64,
+    yi: f64,
+}
+
+impl<T: PairFields> Iterator for Blocks<'_, T> {
+    type Item = Block;
+    #[inline(always)]
+    fn next(&mut self) -> Option<Block> {
+        let chunk = self.chunks.next()?;
+        let mut b = Block::default();
+        for (l, &en) in chunk.iter().enumerate() {
+            let (j, sx, sy) = self.nl.decode(en);
+            let d = &self.data[j];
+            let [x, y] = d.position();
+            let [rho, vol, u, v, gx, gy, uv, vv] = d.pair_fields();
+            b.dx[l] = self.xi - (x + sx);
+            b.dy[l] = self.yi - (y + sy);
+            b.rho[l] = rho;
+            b.vol[l] = vol;
+            b.u[l] = u;
+            b.v[l] = v;
+            b.gx[l] = gx;
+            b.gy[l] = gy;
+            b.uv[l] = uv;
+            b.vv[l] = vv;
+        }
+        Some(b)
+    }
+}
+
+/// Sum of the lanes in a fixed order.
+#[inline(always)]
+fn hsum(a: [f64; LANES]) -> f64 {
+    let mut w = a;
+    let mut n = LANES;
+    while n > 1 {
+        n /= 2;
+        for l in 0..n {
+            w[l] += w[l + n];
+        }
+    }
+    w[0]
+}
+
+/// Pressure factor of a pair, `p_i + p_j = c0² (ρ_i + ρ_j) + 2 (p_b − c0² ρ0)` (Pa) with
+/// the linear state equation `p = c0² (ρ − ρ0) + p_b` (SPEC §1, §3), for the momentum sum
+/// `−(1/ρ_i) Σ_j (p_j + p_i) ∇_iW_ij V_j` (Antuono et al. 2010, eq. 5).
+#[inline(always)]
+pub fn pressure_pair(c: &RhsConstants, rho_i: f64, rho_j: f64) -> f64 {
+    c.c02 * (rho_i + rho_j) + 2.0 * (c.pb - c.c02 * c.rho0)
+}
+
+/// `(u_j − u_i)·r_ij` (m²/s): with F V_j, the pair's term of the divergence in the
+/// continuity equation and of the viscous sums.
+#[inline(always)]
+pub fn velocity_projection(du: f64, dv: f64, dx: f64, dy: f64) -> f64 {
+    du * dx + dv * dy
+}
+
+/// δ-term numerator of a pair (Antuono et al. 2010, eq. 8; SPEC §3), with `r_ij = r_i − r_j`:
+/// `ψ_ij = 2(ρ_j − ρ_i) − (⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·(r_j − r_i)` (kg/m³); the pair adds `ψ_ij F V_j`.
+#[inline(always)]
+pub fn delta_psi(rho_i: f64, rho_j: f64, gx_sum: f64, gy_sum: f64, dx: f64, dy: f64) -> f64 {
+    2.0 * (rho_j - rho_i) + gx_sum * dx + gy_sum * dy
+}
+
+/// Monaghan–Gingold (1983) viscous factor of a pair, `π_ij = 8 (u_j − u_i)·(r_j − r_i)/|r_ij|²
+/// = −8 ur/(r² + ε²)` (1/s; SPEC §3, K = 2(n + 2) = 8 in 2D), from `ur = (u_j − u_i)·r_ij`;
+/// `ε² = (0.01 h)²` keeps coincident particles finite.
+#[inline(always)]
+pub fn viscous_pi(ur: f64, r2: f64, eps2: f64) -> f64 {
+    -8.0 * ur / (r2 + eps2)
+}
+
+/// Moment sums of the renormalised gradient over one block: `[m_xx, m_xy, m_yy]` of
+/// `Σ (r_j − r_i) ⊗ ∇_iW_ij V_j` and `[g_x, g_y]` of `Σ (ρ_j − ρ_i) ∇_iW_ij V_j`, lane-wise.
+#[inline(always)]
+fn gradient_block<K: Kernel>(acc: &mut [[f64; LANES]; 5], b: &Block, rho_i: f64, k: &K) {
+    for l in 0..LANES {
+        let (dx, dy) = (b.dx[l], b.dy[l]);
+        let fv = k.f_lane(dx * dx + dy * dy) * b.vol[l];
+        // (r_j − r_i) ⊗ ∇_iW_ij V_j = −F V (r_ij ⊗ r_ij)
+        let (fdx, fdy) = (fv * dx, fv * dy);
+        acc[0][l] -= fdx * dx;
+        acc[1][l] -= fdx * dy;
+        acc[2][l] -= fdy * dy;
+        let d = b.rho[l] - rho_i;
+        acc[3][l] += d * fdx;
+        acc[4][l] += d * fdy;
+    }
+}
+
+/// The fields of particle i its pair terms read.
+struct PairSelf {
+    u: f64,
+    v: f64,
+    rho: f64,
+    gx: f64,
+    gy: f64,
+}
+
+/// The pair terms of [`rates_at`] over one block, lane-wise into `acc`:
+/// `[div, diff, ax, ay, vx, vy, vdiss]` = Σ (u_j − u_i)·r_ij F V_j, Σ ψ_ij F V_j,
+/// Σ (p_i + p_j) F r_ij V_j (x, y), Σ π_ij F r_ij V_j (x, y), Σ π_ij F (u_j − u_i)·r_ij V_j.
+#[inline(always)]
+fn rates_block<K: Kernel, const VISC: bool, const DELTA: bool>(
+    acc: &mut [[f64; LANES]; 7],
+    b: &Block,
+    me: &PairSelf,
+    k: &K,
+    c: &RhsConstants,
+) {
+    for l in 0..LANES {
+        let (dx, dy) = (b.dx[l], b.dy[l]);
+        let r2 = dx * dx + dy * dy;
+        let fv = k.f_lane(r2) * b.vol[l];
+        let ur = velocity_projection(b.u[l] - me.u, b.v[l] - me.v, dx, dy);
+        acc[0][l] += fv * ur;
+        let psum = pressure_pair(c, me.rho, b.rho[l]) * fv;
+        acc[2][l] += psum * dx;
+        acc[3][l] += psum * dy;
+        if DELTA {
+            let psi = delta_psi(me.rho, b.rho[l], me.gx + b.gx[l], me.gy + b.gy[l], dx, dy);
+            acc[1][l] += psi * fv;
+        }
+        if VISC {
+            let urv = velocity_projection(b.uv[l] - me.u, b.vv[l] - me.v, dx, dy);
+            let pi_f = viscous_pi(urv, r2, c.eps2) * fv;
+            acc[4][l] += pi_f * dx;
+            acc[5][l] += pi_f * dy;
+            acc[6][l] += pi_f * urv;
+        }
+    }
+}
+
 /// Renormalised density gradient of particle `i` (Antuono et al. 2010, eq. 8; SPEC §3):
 /// `⟨∇ρ⟩_i^L = L_i Σ_j (ρ_j − ρ_i) ∇_iW_ij V_j`, `L_i = [Σ_j (r_j − r_i) ⊗ ∇_iW_ij V_j]⁻¹`,
 /// with the plain gradient where det(L_i⁻¹) < [`L_DET_MIN`]. The sums run over the fluid
-/// neighbours and, when given, the ghosts (SPEC §4 item 5).
+/// neighbours and, when given, the ghosts (SPEC §4 item 5). `support2` is implied by the
+/// kernel (kept for the callers' signature).
 #[inline(always)]
 pub fn density_gradient_at<K: Kernel>(
     i: usize,
@@ -81,35 +315,20 @@ pub fn density_gradient_at<K: Kernel>(
     nl: &NeighbourList,
     ghosts: Option<GhostPairs<'_>>,
     k: &K,
-    support2: f64,
+    _support2: f64,
 ) -> [f64; 2] {
-    let rho_i = s[i].rho;
-    let (mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0);
-    let (mut gx, mut gy) = (0.0, 0.0);
-    for (_, pj, dx, dy, r2) in nl.iter_in(i, s, support2) {
-        let fv = k.f(r2) * pj.vol;
-        // (r_j − r_i) ⊗ ∇_iW_ij V_j = −F V (r_ij ⊗ r_ij)
-        let fdx = fv * dx;
-        mxx -= fdx * dx;
-        mxy -= fdx * dy;
-        myy -= fv * dy * dy;
-        let d = pj.rho - rho_i;
-        gx += d * fdx;
-        gy += d * fv * dy;
+    let pi = s[i];
+    let rho_i = pi.rho;
+    let mut acc = [[0.0; LANES]; 5];
+    for b in blocks(nl.row(i), nl, s, pi.x, pi.y) {
+        gradient_block(&mut acc, &b, rho_i, k);
     }
     if let Some(g) = ghosts {
-        let (xi, yi) = (s[i].x, s[i].y);
-        for (_, gs, dx, dy, r2) in g.list.iter_from(i, xi, yi, g.ghosts, support2) {
-            let fv = k.f(r2) * gs.vol;
-            let fdx = fv * dx;
-            mxx -= fdx * dx;
-            mxy -= fdx * dy;
-            myy -= fv * dy * dy;
-            let d = gs.rho - rho_i;
-            gx += d * fdx;
-            gy += d * fv * dy;
+        for b in blocks(g.list.row(i), g.list, g.ghosts, pi.x, pi.y) {
+            gradient_block(&mut acc, &b, rho_i, k);
         }
     }
+    let [mxx, mxy, myy, gx, gy] = acc.map(hsum);
     let det = mxx * myy - mxy * mxy;
     if det > L_DET_MIN {
         let inv = 1.0 / det;
@@ -183,54 +402,35 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
     let pi = s[i];
     let (ui, vi, rho_i) = (pi.u, pi.v, pi.rho);
     let p_i = c.c02 * (rho_i - c.rho0) + c.pb;
-    let (gxi, gyi) = (pi.gx, pi.gy);
-    let two_p_ref = 2.0 * (c.pb - c.c02 * c.rho0);
-    let mut div = 0.0; // Σ (u_j − u_i)·r_ij F V_j
-    let mut diff = 0.0; // Σ ψ_ij F V_j
-    let (mut ax, mut ay) = (0.0, 0.0); // Σ (p_i + p_j) F r_ij V_j
-    let (mut vx, mut vy) = (0.0, 0.0); // Σ π F r_ij V_j
-    let mut vdiss = 0.0; // Σ π F (u_j − u_i)·r_ij V_j
-    for (_, pj, dx, dy, r2) in nl.iter_in(i, s, c.support2) {
-        let fv = k.f(r2) * pj.vol;
-        let ur = (pj.u - ui) * dx + (pj.v - vi) * dy; // (u_j − u_i)·r_ij
-        div += fv * ur;
-        let psum = (c.c02 * (rho_i + pj.rho) + two_p_ref) * fv;
-        ax += psum * dx;
-        ay += psum * dy;
-        if DELTA {
-            let psi = 2.0 * (pj.rho - rho_i) + (gxi + pj.gx) * dx + (gyi + pj.gy) * dy;
-            diff += psi * fv;
-        }
-        if VISC {
-            // π_ij = 8 (u_j − u_i)·(r_j − r_i)/|r_ij|² = −8 ur / r²
-            let pi_f = -8.0 * ur / (r2 + c.eps2) * fv;
-            vx += pi_f * dx;
-            vy += pi_f * dy;
-            vdiss += pi_f * ur;
-        }
+    // Lane sums: div Σ (u_j − u_i)·r_ij F V_j; diff Σ ψ_ij F V_j; ax, ay Σ (p_i + p_j) F r_ij V_j;
+    // vx, vy Σ π F r_ij V_j; vdiss Σ π F (u_j − u_i)·r_ij V_j.
+    let mut acc = [[0.0; LANES]; 7];
+    let me = PairSelf {
+        u: ui,
+        v: vi,
+        rho: rho_i,
+        gx: pi.gx,
+        gy: pi.gy,
+    };
+    for b in blocks(nl.row(i), nl, s, pi.x, pi.y) {
+        rates_block::<K, VISC, DELTA>(&mut acc, &b, &me, k, c);
     }
     // The fluid–fluid parts, for the powers.
-    let (div_f, ax_f, ay_f, vx_f, vy_f) = (div, ax, ay, vx, vy);
+    let [div_f, _, ax_f, ay_f, vx_f, vy_f, _] = acc.map(hsum);
+    let [mut div, mut diff, mut ax, mut ay, mut vx, mut vy, mut vdiss] = acc.map(hsum);
     if let Some(g) = ghosts {
-        for (_, gs, dx, dy, r2) in g.list.iter_from(i, pi.x, pi.y, g.ghosts, c.support2) {
-            let fv = k.f(r2) * gs.vol;
-            let ur = (gs.u - ui) * dx + (gs.v - vi) * dy;
-            div += fv * ur;
-            let psum = (c.c02 * (rho_i + gs.rho) + two_p_ref) * fv;
-            ax += psum * dx;
-            ay += psum * dy;
-            if DELTA {
-                let psi = 2.0 * (gs.rho - rho_i) + (gxi + gs.gx) * dx + (gyi + gs.gy) * dy;
-                diff += psi * fv;
-            }
-            if VISC {
-                let urv = (gs.u_visc - ui) * dx + (gs.v_visc - vi) * dy;
-                let pi_f = -8.0 * urv / (r2 + c.eps2) * fv;
-                vx += pi_f * dx;
-                vy += pi_f * dy;
-                vdiss += pi_f * urv;
-            }
+        let mut ga = [[0.0; LANES]; 7];
+        for b in blocks(g.list.row(i), g.list, g.ghosts, pi.x, pi.y) {
+            rates_block::<K, VISC, DELTA>(&mut ga, &b, &me, k, c);
         }
+        let gs = ga.map(hsum);
+        div += gs[0];
+        diff += gs[1];
+        ax += gs[2];
+        ay += gs[3];
+        vx += gs[4];
+        vy += gs[5];
+        vdiss += gs[6];
     }
     let inv_rho = 1.0 / rho_i;
     let mut drho = -rho_i * div;
@@ -306,7 +506,8 @@ impl Rates {
 
 /// Execution layer: evaluates the whole right-hand side in parallel over particles.
 ///
-/// `s` holds the stage fields (its `gx, gy` are overwritten when δ > 0). The gradient pass
+/// `s` holds the stage fields (its `gx, gy` are overwritten when δ > 0 and `gradient` is
+/// set; without `gradient` the δ-term reads the gradients already in `s`). The gradient pass
 /// uses `out.du`, `out.dv` as scratch before the main pass overwrites them. `ghosts`: the
 /// fluid→ghost pairs of the stage, if the scene has solids. `energy`: also fill `out.power`
 /// (which must then be sized, see [`Rates::resize`]).
@@ -318,17 +519,25 @@ pub fn evaluate<K: Kernel>(
     c: &RhsConstants,
     out: &mut Rates,
     energy: bool,
+    gradient: bool,
 ) {
+    let isa = Isa::detect();
     let delta = c.delta_hc0 != 0.0;
-    if delta {
+    if delta && gradient {
         {
             let sr: &[StageParticle] = s;
+            let task = GradientTask {
+                s: sr,
+                nl,
+                ghosts,
+                k,
+            };
             out.du
                 .par_iter_mut()
                 .zip(out.dv.par_iter_mut())
                 .enumerate()
                 .for_each(|(i, (gx, gy))| {
-                    let g = density_gradient_at(i, sr, nl, ghosts, k, c.support2);
+                    let g = isa.run(&task, i);
                     *gx = g[0];
                     *gy = g[1];
                 });
@@ -361,6 +570,14 @@ fn run<K: Kernel, const VISC: bool, const DELTA: bool>(
     c: &RhsConstants,
     out: &mut Rates,
 ) {
+    let isa = Isa::detect();
+    let task = RatesTask::<K, VISC, DELTA, false> {
+        s,
+        nl,
+        ghosts,
+        k,
+        c,
+    };
     (
         out.drho.par_iter_mut(),
         out.du.par_iter_mut(),
@@ -370,7 +587,7 @@ fn run<K: Kernel, const VISC: bool, const DELTA: bool>(
         .into_par_iter()
         .enumerate()
         .for_each(|(i, (drho, du, dv, de))| {
-            let r = rates_at::<K, VISC, DELTA, false>(i, s, nl, ghosts, k, c);
+            let r = isa.run(&task, i);
             *drho = r.drho;
             *du = r.du;
             *dv = r.dv;
@@ -387,6 +604,14 @@ fn run_energy<K: Kernel, const VISC: bool, const DELTA: bool>(
     out: &mut Rates,
 ) {
     assert_eq!(out.power.len(), s.len(), "Rates::resize(n, true) first");
+    let isa = Isa::detect();
+    let task = RatesTask::<K, VISC, DELTA, true> {
+        s,
+        nl,
+        ghosts,
+        k,
+        c,
+    };
     (
         out.drho.par_iter_mut(),
         out.du.par_iter_mut(),
@@ -397,11 +622,46 @@ fn run_energy<K: Kernel, const VISC: bool, const DELTA: bool>(
         .into_par_iter()
         .enumerate()
         .for_each(|(i, (drho, du, dv, de, pw))| {
-            let r = rates_at::<K, VISC, DELTA, true>(i, s, nl, ghosts, k, c);
+            let r = isa.run(&task, i);
             *drho = r.drho;
             *du = r.du;
             *dv = r.dv;
             *de = r.de;
             *pw = r.power;
         });
+}
+
+/// [`density_gradient_at`] as a [`PerParticle`] task.
+struct GradientTask<'a, K> {
+    s: &'a [StageParticle],
+    nl: &'a NeighbourList,
+    ghosts: Option<GhostPairs<'a>>,
+    k: &'a K,
+}
+
+impl<K: Kernel> PerParticle for GradientTask<'_, K> {
+    type Out = [f64; 2];
+    #[inline(always)]
+    fn run(&self, i: usize) -> [f64; 2] {
+        density_gradient_at(i, self.s, self.nl, self.ghosts, self.k, 0.0)
+    }
+}
+
+/// [`rates_at`] as a [`PerParticle`] task.
+struct RatesTask<'a, K, const VISC: bool, const DELTA: bool, const ENERGY: bool> {
+    s: &'a [StageParticle],
+    nl: &'a NeighbourList,
+    ghosts: Option<GhostPairs<'a>>,
+    k: &'a K,
+    c: &'a RhsConstants,
+}
+
+impl<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool> PerParticle
+    for RatesTask<'_, K, VISC, DELTA, ENERGY>
+{
+    type Out = ParticleRates;
+    #[inline(always)]
+    fn run(&self, i: usize) -> ParticleRates {
+        rates_at::<K, VISC, DELTA, ENERGY>(i, self.s, self.nl, self.ghosts, self.k, self.c)
+    }
 }

@@ -7,8 +7,9 @@ use crate::ghosts::{GhostBoundary, GhostPairs, GhostParticle, GhostScratch, Soli
 use crate::rhs::{self, RhsConstants, StageParticle};
 use crate::shifting::ShiftGhosts;
 use crate::state::Particles;
-use marea_kernels::{Gaussian, Kernel, KernelKind, WendlandC2};
+use marea_kernels::{Kernel, with_kernel};
 use marea_neighbours::{CellGrid, GridError, NeighbourList, Periodicity};
+use marea_time::{RK4, Tableau};
 use rayon::prelude::*;
 
 /// Errors of the fluid crate. Messages name the quantity, its value and what to change.
@@ -59,6 +60,17 @@ pub enum FluidError {
         time: f64,
         /// Advice.
         fix: &'static str,
+    },
+    /// The ghost boundary stopped the step (a body's dynamics failed); the fluid keeps its
+    /// state from the step's start.
+    #[error("solids at step {step}, t = {time:.6e} s: {source}")]
+    Boundary {
+        /// Step that failed (steps completed before it).
+        step: u64,
+        /// Time at the start of the failed step (s).
+        time: f64,
+        /// What the boundary reported.
+        source: crate::ghosts::BoundaryError,
     },
     /// A particle left the domain box of the scene.
     #[error(
@@ -424,28 +436,43 @@ impl Fluid {
     ) -> Result<(), FluidError> {
         let ng = b.ghost_count();
         let gs = &mut self.gs;
-        gs.ghosts.resize(ng, GhostParticle::default());
-        gs.node_x.resize(ng, 0.0);
-        gs.node_y.resize(ng, 0.0);
-        b.place(self.time, &mut gs.ghosts, &mut gs.node_x, &mut gs.node_y);
-        gs.ux.clear();
-        gs.uy.clear();
-        gs.ux.extend(gs.ghosts.iter().map(|g| g.x));
-        gs.uy.extend(gs.ghosts.iter().map(|g| g.y));
-        let grid = gs
-            .grid
-            .get_or_insert_with(|| CellGrid::new(self.cfg.periodic));
-        grid.build(&gs.ux, &gs.uy, min_cell)
-            .map_err(|source| FluidError::Grid {
-                step: self.steps,
-                time: self.time,
-                source,
-            })?;
+        // Solids that do not move keep their ghosts, and the ghost grid, from one step to the
+        // next: it is rebuilt only when the step's cell size outgrows it (cells 10 % larger
+        // than asked, so that small changes of the skin do not rebuild it).
+        let fixed = !b.moving();
+        let cached = fixed
+            && gs.ghosts.len() == ng
+            && gs
+                .grid
+                .as_ref()
+                .is_some_and(|g| g.cell_size().iter().all(|&c| c >= min_cell));
+        if !cached {
+            gs.ghosts.resize(ng, GhostParticle::default());
+            gs.node_x.resize(ng, 0.0);
+            gs.node_y.resize(ng, 0.0);
+            b.place(self.time, &mut gs.ghosts, &mut gs.node_x, &mut gs.node_y);
+            gs.ux.clear();
+            gs.uy.clear();
+            gs.ux.extend(gs.ghosts.iter().map(|g| g.x));
+            gs.uy.extend(gs.ghosts.iter().map(|g| g.y));
+            let grid = gs
+                .grid
+                .get_or_insert_with(|| CellGrid::new(self.cfg.periodic));
+            let cell = if fixed { 1.1 * min_cell } else { min_cell };
+            grid.build(&gs.ux, &gs.uy, cell)
+                .map_err(|source| FluidError::Grid {
+                    step: self.steps,
+                    time: self.time,
+                    source,
+                })?;
+            let order = grid.order();
+            gs.sx.clear();
+            gs.sy.clear();
+            gs.sx.extend(order.iter().map(|&k| gs.ux[k as usize]));
+            gs.sy.extend(order.iter().map(|&k| gs.uy[k as usize]));
+        }
+        let grid = gs.grid.as_ref().expect("built above or cached");
         let order = grid.order();
-        gs.sx.clear();
-        gs.sy.clear();
-        gs.sx.extend(order.iter().map(|&k| gs.ux[k as usize]));
-        gs.sy.extend(order.iter().map(|&k| gs.uy[k as usize]));
         gs.fluid_to_ghost.build_cross(
             grid,
             &gs.sx,
@@ -472,17 +499,9 @@ impl Fluid {
         boundary: Option<&mut (dyn GhostBoundary + 'b)>,
         stage: usize,
         t_stage: f64,
-    ) {
-        match self.cfg.kernel {
-            KernelKind::Gaussian => {
-                let k = Gaussian::new(self.cfg.h);
-                self.eval_with(&k, from_stage, boundary, stage, t_stage)
-            }
-            KernelKind::WendlandC2 => {
-                let k = WendlandC2::new(self.cfg.h);
-                self.eval_with(&k, from_stage, boundary, stage, t_stage)
-            }
-        }
+    ) -> Result<(), FluidError> {
+        with_kernel!(self.cfg.kernel, self.cfg.h, |k| self
+            .eval_with(k, from_stage, boundary, stage, t_stage))
     }
 
     fn eval_with<'b, K: Kernel>(
@@ -492,7 +511,7 @@ impl Fluid {
         boundary: Option<&mut (dyn GhostBoundary + 'b)>,
         stage: usize,
         t_stage: f64,
-    ) {
+    ) -> Result<(), FluidError> {
         let c = self.constants();
         if !from_stage {
             let p = &self.p;
@@ -510,6 +529,8 @@ impl Fluid {
             });
         }
         let energy = self.energy.is_some();
+        let gradient =
+            stage == 0 || self.cfg.density_gradient == crate::config::DensityGradient::EveryStage;
         let Some(b) = boundary else {
             rhs::evaluate(
                 &mut self.pack,
@@ -519,9 +540,10 @@ impl Fluid {
                 &c,
                 &mut self.rates,
                 energy,
+                gradient,
             );
             self.stage_powers(stage, &[]);
-            return;
+            return Ok(());
         };
         let gs = &mut self.gs;
         if stage > 0 && b.moving() {
@@ -548,6 +570,7 @@ impl Fluid {
             &c,
             &mut self.rates,
             energy,
+            gradient,
         );
         for (bi, cen) in gs.centres.iter_mut().enumerate() {
             *cen = b.torque_centre(bi, t_stage);
@@ -562,14 +585,19 @@ impl Fluid {
             &mut gs.partial_loads,
             &mut gs.stage_loads,
         );
-        const W: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
-        gs.accumulate_loads(W[stage], stage == 0);
-        b.stage_loads(stage, t_stage, &gs.stage_loads);
+        gs.accumulate_loads(RK4.b(stage), stage == 0);
+        b.stage_loads(stage, t_stage, &gs.stage_loads)
+            .map_err(|source| FluidError::Boundary {
+                step: self.steps,
+                time: self.time,
+                source,
+            })?;
         if energy {
             let loads = std::mem::take(&mut self.gs.stage_loads);
             self.stage_powers(stage, &loads);
             self.gs.stage_loads = loads;
         }
+        Ok(())
     }
 
     /// With an energy account: the powers of the evaluation just made (fluid sums of
@@ -590,11 +618,10 @@ impl Fluid {
             p.ghost_pressure += l.power_pressure;
             p.ghost_viscous += l.power_viscous;
         }
-        const W: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
         if stage == 0 {
             e.step = Powers::default();
         }
-        e.step.add_scaled(&p, W[stage]);
+        e.step.add_scaled(&p, RK4.b(stage));
         e.account.stage_powers = p;
     }
 
@@ -646,7 +673,7 @@ impl Fluid {
         let u_max = self.max_speed();
         let (dt, _) = self.time_step_for(u_max);
         self.prepare(dt, u_max, boundary.as_deref_mut())?;
-        self.eval(false, boundary, 0, self.time);
+        self.eval(false, boundary, 0, self.time)?;
         if self.gs.active {
             // A single evaluation: its loads are the loads (weight 1, not 1/6).
             self.gs.loads.clone_from(&self.gs.stage_loads);
@@ -694,11 +721,16 @@ impl Fluid {
         }
         check_param("dt", dt, dt > 0.0, "the time step must be positive")?;
         if let Some(b) = boundary.as_deref_mut() {
-            b.begin_step(self.time, dt);
+            b.begin_step(self.time, dt)
+                .map_err(|source| FluidError::Boundary {
+                    step: self.steps,
+                    time: self.time,
+                    source,
+                })?;
         }
         self.prepare(dt, u_max, boundary.as_deref_mut())?;
         match self.cfg.integrator {
-            Integrator::Rk4 => self.rk4(dt, boundary.as_deref_mut())?,
+            Integrator::Rk4 => self.runge_kutta(&RK4, dt, boundary.as_deref_mut())?,
         }
         self.integrate_powers(dt);
         // Shifting uses the step's neighbour list, whose periodic images belong to the
@@ -726,19 +758,20 @@ impl Fluid {
         })
     }
 
-    /// Classical RK4: k1 = f(y0); y1 = y0 + dt/2 k1; k2 = f(y1); y2 = y0 + dt/2 k2;
-    /// k3 = f(y2); y3 = y0 + dt k3; k4 = f(y3); y = y0 + dt/6 (k1 + 2k2 + 2k3 + k4).
-    fn rk4<'b>(
+    /// The stages of `tableau` ([`marea_time::Tableau`]; classical RK4: k1 = f(y0);
+    /// y1 = y0 + dt/2 k1; k2 = f(y1); y2 = y0 + dt/2 k2; k3 = f(y2); y3 = y0 + dt k3;
+    /// k4 = f(y3); y = y0 + dt/6 (k1 + 2k2 + 2k3 + k4)).
+    fn runge_kutta<'b, const S: usize>(
         &mut self,
+        tableau: &Tableau<S>,
         dt: f64,
         mut boundary: Option<&mut (dyn GhostBoundary + 'b)>,
     ) -> Result<(), FluidError> {
-        let weights = [dt / 6.0, dt / 3.0, dt / 3.0, dt / 6.0];
-        let next = [0.5 * dt, 0.5 * dt, dt];
-        let t_stage = [0.0, 0.5 * dt, 0.5 * dt, dt];
-        for k in 0..4 {
-            self.eval(k > 0, boundary.as_deref_mut(), k, self.time + t_stage[k]);
-            self.stage_update(k == 0, weights[k], next.get(k).copied());
+        for k in 0..S {
+            let t = self.time + tableau.c(k) * dt;
+            self.eval(k > 0, boundary.as_deref_mut(), k, t)?;
+            let next = (!tableau.is_last(k)).then(|| tableau.a(k + 1) * dt);
+            self.stage_update(k == 0, tableau.b(k) * dt, next);
         }
         self.commit()
     }
@@ -949,10 +982,7 @@ impl Fluid {
         self.shift_m
             .resize(pack.len(), crate::shifting::ShiftMoments::default());
         let (m, sx, sy) = (&mut self.shift_m, &mut self.acc.x, &mut self.acc.y);
-        match self.cfg.kernel {
-            KernelKind::Gaussian => pass.run(&Gaussian::new(h), m, sx, sy),
-            KernelKind::WendlandC2 => pass.run(&WendlandC2::new(h), m, sx, sy),
-        }
+        with_kernel!(self.cfg.kernel, h, |k| pass.run(k, m, sx, sy));
         if let Some(e) = self.energy.as_deref_mut() {
             // The shift moves particles: its change of E_P = −Σ m g·r, summed in order.
             let g = self.cfg.gravity;

@@ -80,6 +80,60 @@ pub trait Kernel: Copy + Send + Sync {
     /// Gradient factor `F` (m⁻⁴) with `∇_i W_ij = F(r) (r_i − r_j)`; 0 outside the support.
     /// `F ≤ 0` for both kernels (W decreases with r).
     fn f(&self, r2: f64) -> f64;
+    /// The same `F` as [`Kernel::f`] (to a few ulp), written without branches or table
+    /// look-ups so that a pair loop over several neighbours at once compiles to SIMD
+    /// instructions; 0 outside the support (a select, not a branch). Default: [`Kernel::f`].
+    #[inline(always)]
+    fn f_lane(&self, r2: f64) -> f64 {
+        self.f(r2)
+    }
+}
+
+/// `exp(−s)` for `0 ≤ s ≤ 9` by Cody–Waite reduction `s = n ln2 + r`, `|r| ≤ ln2/2`, and the
+/// degree-13 Taylor polynomial of `exp(−r)` (remainder < 5e-18), scaled by `2⁻ⁿ` built from
+/// the exponent bits: branch-free and without look-ups, so that it vectorises. Arguments above
+/// 9 are clamped to 9 (callers mask them out: outside the Gaussian's support).
+#[inline(always)]
+pub fn exp_neg_poly(s: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²: x + MAGIC rounds x to an integer
+    const LN2_HI: f64 = 0.693_147_180_369_123_8; // ln 2 split so that n·LN2_HI is exact
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    let s = s.clamp(0.0, 9.0);
+    let t = s * std::f64::consts::LOG2_E + MAGIC;
+    let n = t - MAGIC; // round(s / ln2), 0..=13
+    let r = (s - n * LN2_HI) - n * LN2_LO;
+    // exp(−r) = Σ (−r)^k / k!, k ≤ 13, by Estrin's scheme (a dependency chain of 4 fused
+    // multiply–adds instead of Horner's 13).
+    const C: [f64; 14] = [
+        1.0,
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+        1.0 / 39916800.0,
+        1.0 / 479001600.0,
+        1.0 / 6227020800.0,
+    ];
+    let x = -r;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p = |k: usize| C[k] + C[k + 1] * x;
+    let q0 = p(0) + p(2) * x2;
+    let q1 = p(4) + p(6) * x2;
+    let q2 = p(8) + p(10) * x2;
+    let q3 = p(12);
+    let p = (q0 + q1 * x4) + (q2 + q3 * x4) * x8;
+    // 2⁻ⁿ: the integer n sits in the low mantissa bits of t.
+    let ni = t.to_bits().wrapping_sub(MAGIC.to_bits());
+    let scale = f64::from_bits(1023u64.wrapping_sub(ni) << 52);
+    p * scale
 }
 
 /// Renormalised Gaussian kernel, support radius 3h (Antuono et al. 2010, CPC 181, §2).
@@ -148,6 +202,11 @@ impl Kernel for Gaussian {
             self.fcoef * self.exp.exp_neg(r2 * self.inv_h2)
         }
     }
+    #[inline(always)]
+    fn f_lane(&self, r2: f64) -> f64 {
+        let f = self.fcoef * exp_neg_poly(r2 * self.inv_h2);
+        if r2 < self.support2 { f } else { 0.0 }
+    }
 }
 
 /// Wendland C2 kernel in 2D, support radius 2h (Wendland 1995; Dehnen & Aly 2012, table 1).
@@ -209,6 +268,38 @@ impl Kernel for WendlandC2 {
         let a = 1.0 - 0.5 * q;
         -5.0 * self.alpha * a * a * a * self.inv_h * self.inv_h
     }
+    #[inline(always)]
+    fn f_lane(&self, r2: f64) -> f64 {
+        let q = r2.sqrt() * self.inv_h;
+        let a = 1.0 - 0.5 * q;
+        let f = -5.0 * self.alpha * a * a * a * self.inv_h * self.inv_h;
+        if r2 < self.support2 { f } else { 0.0 }
+    }
+}
+
+/// Runs `$body` with `$k` bound to a reference to the kernel of kind `$kind` and smoothing
+/// length `$h`, monomorphised per kernel: the one dispatch from a [`KernelKind`] to the
+/// generic code of every crate (a new kernel is one more arm here).
+///
+/// ```
+/// use marea_kernels::{Kernel, KernelKind, with_kernel};
+/// let support = with_kernel!(KernelKind::WendlandC2, 0.01, |k| k.support());
+/// assert!((support - 0.02).abs() < 1e-15);
+/// ```
+#[macro_export]
+macro_rules! with_kernel {
+    ($kind:expr, $h:expr, |$k:ident| $body:expr) => {
+        match $kind {
+            $crate::KernelKind::Gaussian => {
+                let $k = &$crate::Gaussian::new($h);
+                $body
+            }
+            $crate::KernelKind::WendlandC2 => {
+                let $k = &$crate::WendlandC2::new($h);
+                $body
+            }
+        }
+    };
 }
 
 /// The kernels a case can choose, with their customary h/Δx.
@@ -279,6 +370,36 @@ mod tests {
                 assert!(g[0].abs() < 1e-12 / dx && g[1].abs() < 1e-12 / dx);
             }
         }
+    }
+
+    #[test]
+    fn exp_poly_matches_std() {
+        let mut worst: f64 = 0.0;
+        for k in 0..=90_000 {
+            let s = k as f64 * 1e-4;
+            let (a, b) = (exp_neg_poly(s), (-s).exp());
+            worst = worst.max(((a - b) / b).abs());
+        }
+        assert!(worst < 1e-15, "worst relative error {worst:e}");
+        assert_eq!(exp_neg_poly(0.0), 1.0);
+    }
+
+    #[test]
+    fn lane_gradient_equals_branchy_gradient() {
+        let g = Gaussian::new(0.013);
+        let w = WendlandC2::new(0.02);
+        for k in 0..=2000 {
+            let gk = |r2: f64| (g.f_lane(r2), g.f(r2));
+            let wk = |r2: f64| (w.f_lane(r2), w.f(r2));
+            for (kern, sup) in [(&gk as &dyn Fn(f64) -> (f64, f64), 0.039), (&wk, 0.04)] {
+                let r2 = (k as f64 / 1800.0 * sup).powi(2);
+                let (a, b) = kern(r2);
+                assert!((a - b).abs() <= 1e-14 * b.abs(), "r2 = {r2}: {a} vs {b}");
+            }
+        }
+        // Outside the support both are exactly 0.
+        assert_eq!(g.f_lane(0.04 * 0.04), 0.0);
+        assert_eq!(w.f_lane(0.05 * 0.05), 0.0);
     }
 
     #[test]

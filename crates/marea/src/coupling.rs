@@ -31,8 +31,9 @@
 //! ([`CoupledBody::contact_work`]).
 
 use marea_boundary::{DrivenLaw, Motion, RigidKinematics, Walls};
-use marea_fluid::{Contact, GhostBoundary, GhostParticle, SolidLoad, StageView};
+use marea_fluid::{BoundaryError, Contact, GhostBoundary, GhostParticle, SolidLoad, StageView};
 use marea_rigid::{BodyState, Powers, RigidBody, RigidError, Rk4Stepper};
+use marea_time::RK4;
 use nalgebra::{Point2, Vector2};
 use std::sync::Arc;
 
@@ -167,8 +168,17 @@ pub struct Coupled {
     owner: Vec<Option<usize>>,
     /// Every body's stage state (contact scratch).
     states: Vec<BodyState>,
-    /// The first error of a body's dynamics (non-finite state), for the runner to report.
-    error: Option<(String, RigidError)>,
+}
+
+/// A body's dynamics failed during a step (its state became non-finite, or its stepper was
+/// misused): returned by the coupler's stage callbacks, so the step stops there.
+#[derive(Debug, thiserror::Error)]
+#[error("body `{name}`: {error}")]
+pub struct BodyError {
+    /// The body's name.
+    pub name: String,
+    /// What the rigid solver reported.
+    pub error: RigidError,
 }
 
 impl Coupled {
@@ -188,13 +198,7 @@ impl Coupled {
             bodies,
             gravity,
             in_step: false,
-            error: None,
         }
-    }
-
-    /// Takes the first error a body met since the last call (its name and the error).
-    pub fn take_error(&mut self) -> Option<(String, RigidError)> {
-        self.error.take()
     }
 
     /// The body-contact loads `(fx, fy, torque about G)` on every body at stage time `t`
@@ -283,12 +287,6 @@ impl Coupled {
             cb.max_penetration = cb.max_penetration.max(penetration);
         }
     }
-
-    fn fail(&mut self, name: &str, e: RigidError) {
-        if self.error.is_none() {
-            self.error = Some((name.to_string(), e));
-        }
-    }
 }
 
 impl GhostBoundary for Coupled {
@@ -326,39 +324,42 @@ impl GhostBoundary for Coupled {
         self.walls.torque_centre(b, t)
     }
 
-    fn begin_step(&mut self, t: f64, dt: f64) {
-        self.walls.begin_step(t, dt);
+    fn begin_step(&mut self, t: f64, dt: f64) -> Result<(), BoundaryError> {
+        self.walls.begin_step(t, dt)?;
         self.in_step = true;
         self.dt = dt;
         let g = self.gravity;
-        let mut errors = Vec::new();
         for cb in &mut self.bodies {
             cb.step_contact_work = 0.0;
-            match cb.stepper.begin(&cb.body, t, dt, &cb.state, g) {
-                Ok(()) => {
-                    let s = cb.stepper.state();
-                    cb.drive(&s, cb.stepper.stage_acceleration());
-                }
-                Err(e) => errors.push((cb.name.clone(), e)),
-            }
+            cb.stepper
+                .begin(&cb.body, t, dt, &cb.state, g)
+                .map_err(|error| BodyError {
+                    name: cb.name.clone(),
+                    error,
+                })?;
+            let s = cb.stepper.state();
+            cb.drive(&s, cb.stepper.stage_acceleration());
         }
-        for (n, e) in errors {
-            self.fail(&n, e);
-        }
+        Ok(())
     }
 
-    fn stage_loads(&mut self, stage: usize, t: f64, loads: &[SolidLoad]) {
-        self.walls.stage_loads(stage, t, loads);
+    fn stage_loads(
+        &mut self,
+        stage: usize,
+        t: f64,
+        loads: &[SolidLoad],
+    ) -> Result<(), BoundaryError> {
+        self.walls.stage_loads(stage, t, loads)?;
         if !self.in_step {
-            return;
+            return Ok(());
         }
-        if stage == 3 {
+        let last = RK4.is_last(stage);
+        if last {
             self.in_step = false;
         }
         self.contact_loads(t);
-        const W: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
+        let w = RK4.b(stage);
         let dt = self.dt;
-        let mut errors = Vec::new();
         for (cb, &c) in self.bodies.iter_mut().zip(&self.contact) {
             let Some(l) = loads.get(cb.solid) else {
                 continue;
@@ -368,28 +369,28 @@ impl GhostBoundary for Coupled {
             let load = [f[0] + c[0], f[1] + c[1], l.torque() + c[2]];
             let s = cb.stepper.state();
             let p_contact = c[0] * s.velocity[0] + c[1] * s.velocity[1] + c[2] * s.omega;
-            cb.contact_work += W[stage] * dt * p_contact;
-            cb.step_contact_work += W[stage] * dt * p_contact;
-            match cb.stepper.stage(&cb.body, stage, load) {
-                Ok(next) => {
-                    cb.drive(&next, cb.stepper.stage_acceleration());
-                    if stage == 3 {
-                        cb.state = next;
-                        let w = cb.stepper.work();
-                        // The stepper counted the contact's work as the fluid's.
-                        cb.work.fluid += w.fluid - cb.step_contact_work;
-                        cb.work.external += w.external;
-                        cb.work.damping += w.damping;
-                        cb.work.actuator += w.actuator;
-                        cb.work.constraint += w.constraint;
-                    }
-                }
-                Err(e) => errors.push((cb.name.clone(), e)),
+            cb.contact_work += w * dt * p_contact;
+            cb.step_contact_work += w * dt * p_contact;
+            let next = cb
+                .stepper
+                .stage(&cb.body, stage, load)
+                .map_err(|error| BodyError {
+                    name: cb.name.clone(),
+                    error,
+                })?;
+            cb.drive(&next, cb.stepper.stage_acceleration());
+            if last {
+                cb.state = next;
+                let w = cb.stepper.work();
+                // The stepper counted the contact's work as the fluid's.
+                cb.work.fluid += w.fluid - cb.step_contact_work;
+                cb.work.external += w.external;
+                cb.work.damping += w.damping;
+                cb.work.actuator += w.actuator;
+                cb.work.constraint += w.constraint;
             }
         }
-        for (n, e) in errors {
-            self.fail(&n, e);
-        }
+        Ok(())
     }
 
     fn contact(&mut self, t: f64, c: &mut Contact<'_>) -> usize {

@@ -858,11 +858,19 @@ impl Simulation {
         match self.fluid.step_with(next - t, walls) {
             Ok(r) => {
                 self.last_dt = r.dt;
-                if let Some((name, error)) = self.boundary.as_mut().and_then(|c| c.take_error()) {
-                    let _ = self.write_tables();
-                    return Err(RunError::Body { name, error });
-                }
                 self.write_due(false)
+            }
+            Err(FluidError::Boundary { source, .. }) if source.is::<coupling::BodyError>() => {
+                // The step stopped at the failing stage: fluid and bodies hold the state of
+                // its start, which the tables then record.
+                let _ = self.write_tables();
+                let b = source
+                    .downcast::<coupling::BodyError>()
+                    .expect("checked by `is`");
+                Err(RunError::Body {
+                    name: b.name,
+                    error: b.error,
+                })
             }
             Err(e) => Err(self.fail(e)),
         }

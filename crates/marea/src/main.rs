@@ -95,6 +95,15 @@ fn real_main() -> Result<()> {
             println!("  U_max       {:.6e} m/s", d.u_max);
             println!("  c0          {:.6e} m/s", d.c0);
             println!("  Δt          {:.6e} s (limited by {})", d.dt, d.dt_limit);
+            println!(
+                "  scheme      {:?}, {:?} kernel, CFL {}, δ {}, density gradient {:?}; pair loops {}",
+                c.numerics.integrator,
+                c.numerics.kernel,
+                c.numerics.cfl,
+                c.numerics.delta,
+                c.numerics.density_gradient,
+                marea_fluid::simd::Isa::detect().name()
+            );
             println!("  particles   {}", d.particles);
             if !c.solids.is_empty() {
                 let list: Vec<String> = (0..c.solids.len())

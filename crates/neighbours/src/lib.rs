@@ -628,9 +628,17 @@ impl NeighbourList {
         (self.offsets[i + 1] - self.offsets[i]) as usize
     }
 
-    /// Index j and periodic shifts (added to x_j, y_j) of a list entry.
+    /// The raw entries of row `i` (query point or particle), in visiting order; decode each
+    /// with [`NeighbourList::decode`]. For pair loops that gather several neighbours at once
+    /// (the distance test is then theirs to make).
     #[inline(always)]
-    fn decode(&self, en: u32) -> (usize, f64, f64) {
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Index j and periodic shifts (added to x_j, y_j; m) of a list entry.
+    #[inline(always)]
+    pub fn decode(&self, en: u32) -> (usize, f64, f64) {
         (
             (en & INDEX_MASK) as usize,
             self.shift_x[((en >> INDEX_BITS) & 3) as usize],
@@ -727,12 +735,37 @@ fn fill(
     out: &mut [u32],
 ) {
     if hi - lo <= 2048 {
-        let mut k = 0;
+        // Branch-free: every candidate is written at the row's cursor, which advances only on
+        // a hit (a branch on the distance test is mispredicted about once in four candidates).
+        // The row is assembled in `row`, one slot longer than the row's count.
+        let mut row = [0u32; ROW_MAX + 1];
+        let mut k0 = 0;
         for i in lo..hi {
-            grid.for_each_image(i, x, y, r2, |j, code, _, _, _| {
-                out[k] = j as u32 | (code << INDEX_BITS);
-                k += 1;
+            let count = (offsets[i + 1] - offsets[i]) as usize;
+            if count > ROW_MAX {
+                let mut k = k0;
+                grid.for_each_image(i, x, y, r2, |j, code, _, _, _| {
+                    out[k] = j as u32 | (code << INDEX_BITS);
+                    k += 1;
+                });
+                k0 += count;
+                continue;
+            }
+            let (xi, yi) = (x[i], y[i]);
+            let mut k = 0usize;
+            grid.for_each_run(i, |s, e, sx, sy, code| {
+                let tag = code << INDEX_BITS;
+                for j in s..e {
+                    let dx = xi - (x[j] + sx);
+                    let dy = yi - (y[j] + sy);
+                    let hit = (dx * dx + dy * dy < r2) & (j != i);
+                    row[k.min(ROW_MAX)] = j as u32 | tag;
+                    k += hit as usize;
+                }
             });
+            debug_assert_eq!(k, count);
+            out[k0..k0 + count].copy_from_slice(&row[..count]);
+            k0 += count;
         }
         return;
     }
@@ -743,6 +776,9 @@ fn fill(
         || fill(grid, x, y, r2, offsets, mid, hi, b),
     );
 }
+
+/// Longest row [`fill`] assembles branch-free (longer rows take the branching path).
+const ROW_MAX: usize = 255;
 
 /// As [`fill`], for [`NeighbourList::build_cross`].
 #[allow(clippy::too_many_arguments)]

@@ -32,13 +32,14 @@ use crate::error::RigidError;
 use crate::motion::Motion;
 use crate::state::BodyState;
 use crate::vec2::{add, perp, rotate, scale, sub};
+use marea_time::RK4;
 
-/// Stage times as fractions of dt.
-const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+/// Stage times as fractions of dt (the fluid's tableau, [`marea_time::RK4`]).
+const C: [f64; 4] = RK4.c;
 /// Stage weights as fractions of dt.
-const W: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
+const W: [f64; 4] = RK4.b;
 /// Fractions of dt from y0 to the next stage state.
-const NEXT: [f64; 3] = [0.5, 0.5, 1.0];
+const NEXT: [f64; 3] = [RK4.a[1], RK4.a[2], RK4.a[3]];
 
 /// One body's RK4 stepper: holds y0, the current stage state, the accumulated increment and
 /// the stage work. Reuse one per body across steps ([`Rk4Stepper::stage_acceleration`] carries
