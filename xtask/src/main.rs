@@ -41,17 +41,45 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The speed report of issue 14: the peers' dam-break scene (`dam_break_koshizuka`) at
+    /// 5 000 and 20 000 particles, wall time, steps, particle-steps/s and front RMS beside
+    /// SPHinXsys, DualSPHysics and PySPH, into target/bench/{report.md, results.json, *.png}.
+    /// Run it on an idle machine (nothing else building or running).
+    Bench {
+        /// Output directory (default: `<workspace>/target/bench`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Validate { tier, only, out } => {
+    let (tier, only, out, default_dir) = match cli.command {
+        Command::Validate { tier, only, out } => (tier, only, out, "validation"),
+        Command::Bench { out } => (
+            registry::Tier::Full,
+            [
+                "dam_break_koshizuka_step_start",
+                "dam_break_koshizuka_wendland",
+                "dam_break_koshizuka",
+            ]
+            .map(String::from)
+            .to_vec(),
+            out,
+            "bench",
+        ),
+    };
+    eprintln!(
+        "pair loops: {} instruction set (MAREA_SIMD=portable forces the portable one)",
+        marea_fluid::simd::Isa::detect().name()
+    );
+    {
+        {
             let opts = harness::Options {
                 tier,
                 only,
                 out_dir: out
-                    .unwrap_or_else(|| sim::workspace_root().join("target").join("validation")),
+                    .unwrap_or_else(|| sim::workspace_root().join("target").join(default_dir)),
             };
             match harness::validate(&opts) {
                 Ok(outcome) => {

@@ -18,7 +18,7 @@
 //! so each particle's result is independent of the number of threads.
 
 use crate::ghosts::GhostPairs;
-use crate::simd::{Isa, PerParticle};
+use crate::simd::{Avx2, Isa, PerParticle};
 use marea_kernels::Kernel;
 use marea_neighbours::{NeighbourList, Positioned};
 use rayon::prelude::*;
@@ -84,11 +84,54 @@ pub const L_DET_MIN: f64 = 1e-3;
 pub const LANES: usize = 4;
 
 /// The fields a pair loop reads of a neighbour (fluid particle or ghost).
-pub trait PairFields: Positioned {
+pub trait PairFields: Positioned + Sized {
     /// `[ρ, V, u, v, ⟨∇ρ⟩_x, ⟨∇ρ⟩_y, u_visc, v_visc]`: density (kg/m³), volume (m²),
     /// velocity of the continuity and pressure sums (m/s), density gradient (kg/m⁴) and
     /// velocity of the viscous sums (m/s; the same velocity for a fluid particle).
     fn pair_fields(&self) -> [f64; 8];
+
+    /// The block of the full chunk of [`LANES`] entries `en` (default: lane by lane).
+    #[inline(always)]
+    fn full_block(
+        nl: &NeighbourList,
+        data: &[Self],
+        en: &[u32],
+        xi: f64,
+        yi: f64,
+        _wide: Option<Avx2>,
+    ) -> Block {
+        gather_lanes(nl, data, en, xi, yi)
+    }
+}
+
+/// A block gathered lane by lane from the entries `en` (at most [`LANES`]); missing lanes
+/// stay zero.
+#[inline(always)]
+fn gather_lanes<T: PairFields>(
+    nl: &NeighbourList,
+    data: &[T],
+    en: &[u32],
+    xi: f64,
+    yi: f64,
+) -> Block {
+    let mut b = Block::default();
+    for (l, &e) in en.iter().enumerate() {
+        let (j, sx, sy) = nl.decode(e);
+        let d = &data[j];
+        let [x, y] = d.position();
+        let [rho, vol, u, v, gx, gy, uv, vv] = d.pair_fields();
+        b.dx[l] = xi - (x + sx);
+        b.dy[l] = yi - (y + sy);
+        b.rho[l] = rho;
+        b.vol[l] = vol;
+        b.u[l] = u;
+        b.v[l] = v;
+        b.gx[l] = gx;
+        b.gy[l] = gy;
+        b.uv[l] = uv;
+        b.vv[l] = vv;
+    }
+    b
 }
 
 impl PairFields for StageParticle {
@@ -97,6 +140,39 @@ impl PairFields for StageParticle {
         [
             self.rho, self.vol, self.u, self.v, self.gx, self.gy, self.u, self.v,
         ]
+    }
+
+    /// With AVX2: the four records are loaded whole and transposed
+    /// ([`crate::simd::transpose_records`]).
+    #[inline(always)]
+    fn full_block(
+        nl: &NeighbourList,
+        data: &[Self],
+        en: &[u32],
+        xi: f64,
+        yi: f64,
+        wide: Option<Avx2>,
+    ) -> Block {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(w) = wide {
+            let e: [(usize, f64, f64); LANES] = std::array::from_fn(|l| nl.decode(en[l]));
+            let r = crate::simd::transpose_records(w, std::array::from_fn(|l| &data[e[l].0]));
+            // r: x, y, ρ, V, u, v, ⟨∇ρ⟩_x, ⟨∇ρ⟩_y
+            return Block {
+                dx: std::array::from_fn(|l| xi - (r[0][l] + e[l].1)),
+                dy: std::array::from_fn(|l| yi - (r[1][l] + e[l].2)),
+                rho: r[2],
+                vol: r[3],
+                u: r[4],
+                v: r[5],
+                gx: r[6],
+                gy: r[7],
+                uv: r[4],
+                vv: r[5],
+            };
+        }
+        let _ = wide;
+        gather_lanes(nl, data, en, xi, yi)
     }
 }
 
@@ -145,7 +221,8 @@ pub struct Block {
 }
 
 /// The blocks of the list row `row` of a particle at `(xi, yi)`, the neighbours read from
-/// `data` (sorted order of the list's build), in the row's order.
+/// `data` (sorted order of the list's build), in the row's order; `wide` as in
+/// [`PerParticle::run`].
 #[inline(always)]
 pub fn blocks<'a, T: PairFields>(
     row: &'a [u32],
@@ -153,6 +230,7 @@ pub fn blocks<'a, T: PairFields>(
     data: &'a [T],
     xi: f64,
     yi: f64,
+    wide: Option<Avx2>,
 ) -> Blocks<'a, T> {
     Blocks {
         chunks: row.chunks(LANES),
@@ -160,6 +238,7 @@ pub fn blocks<'a, T: PairFields>(
         data,
         xi,
         yi,
+        wide,
     }
 }
 
@@ -170,6 +249,7 @@ pub struct Blocks<'a, T> {
     data: &'a [T],
     xi: f64,
     yi: f64,
+    wide: Option<Avx2>,
 }
 
 impl<T: PairFields> Iterator for Blocks<'_, T> {
@@ -177,24 +257,11 @@ impl<T: PairFields> Iterator for Blocks<'_, T> {
     #[inline(always)]
     fn next(&mut self) -> Option<Block> {
         let chunk = self.chunks.next()?;
-        let mut b = Block::default();
-        for (l, &en) in chunk.iter().enumerate() {
-            let (j, sx, sy) = self.nl.decode(en);
-            let d = &self.data[j];
-            let [x, y] = d.position();
-            let [rho, vol, u, v, gx, gy, uv, vv] = d.pair_fields();
-            b.dx[l] = self.xi - (x + sx);
-            b.dy[l] = self.yi - (y + sy);
-            b.rho[l] = rho;
-            b.vol[l] = vol;
-            b.u[l] = u;
-            b.v[l] = v;
-            b.gx[l] = gx;
-            b.gy[l] = gy;
-            b.uv[l] = uv;
-            b.vv[l] = vv;
-        }
-        Some(b)
+        Some(if chunk.len() == LANES {
+            T::full_block(self.nl, self.data, chunk, self.xi, self.yi, self.wide)
+        } else {
+            gather_lanes(self.nl, self.data, chunk, self.xi, self.yi)
+        })
     }
 }
 
@@ -306,8 +373,8 @@ fn rates_block<K: Kernel, const VISC: bool, const DELTA: bool>(
 /// Renormalised density gradient of particle `i` (Antuono et al. 2010, eq. 8; SPEC §3):
 /// `⟨∇ρ⟩_i^L = L_i Σ_j (ρ_j − ρ_i) ∇_iW_ij V_j`, `L_i = [Σ_j (r_j − r_i) ⊗ ∇_iW_ij V_j]⁻¹`,
 /// with the plain gradient where det(L_i⁻¹) < [`L_DET_MIN`]. The sums run over the fluid
-/// neighbours and, when given, the ghosts (SPEC §4 item 5). `support2` is implied by the
-/// kernel (kept for the callers' signature).
+/// neighbours and, when given, the ghosts (SPEC §4 item 5). `wide` as in
+/// [`PerParticle::run`] (`None` outside an AVX2 task).
 #[inline(always)]
 pub fn density_gradient_at<K: Kernel>(
     i: usize,
@@ -315,16 +382,16 @@ pub fn density_gradient_at<K: Kernel>(
     nl: &NeighbourList,
     ghosts: Option<GhostPairs<'_>>,
     k: &K,
-    _support2: f64,
+    wide: Option<Avx2>,
 ) -> [f64; 2] {
     let pi = s[i];
     let rho_i = pi.rho;
     let mut acc = [[0.0; LANES]; 5];
-    for b in blocks(nl.row(i), nl, s, pi.x, pi.y) {
+    for b in blocks(nl.row(i), nl, s, pi.x, pi.y, wide) {
         gradient_block(&mut acc, &b, rho_i, k);
     }
     if let Some(g) = ghosts {
-        for b in blocks(g.list.row(i), g.list, g.ghosts, pi.x, pi.y) {
+        for b in blocks(g.list.row(i), g.list, g.ghosts, pi.x, pi.y, wide) {
             gradient_block(&mut acc, &b, rho_i, k);
         }
     }
@@ -398,6 +465,7 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
     ghosts: Option<GhostPairs<'_>>,
     k: &K,
     c: &RhsConstants,
+    wide: Option<Avx2>,
 ) -> ParticleRates {
     let pi = s[i];
     let (ui, vi, rho_i) = (pi.u, pi.v, pi.rho);
@@ -412,7 +480,7 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
         gx: pi.gx,
         gy: pi.gy,
     };
-    for b in blocks(nl.row(i), nl, s, pi.x, pi.y) {
+    for b in blocks(nl.row(i), nl, s, pi.x, pi.y, wide) {
         rates_block::<K, VISC, DELTA>(&mut acc, &b, &me, k, c);
     }
     // The fluid–fluid parts, for the powers.
@@ -420,7 +488,7 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
     let [mut div, mut diff, mut ax, mut ay, mut vx, mut vy, mut vdiss] = acc.map(hsum);
     if let Some(g) = ghosts {
         let mut ga = [[0.0; LANES]; 7];
-        for b in blocks(g.list.row(i), g.list, g.ghosts, pi.x, pi.y) {
+        for b in blocks(g.list.row(i), g.list, g.ghosts, pi.x, pi.y, wide) {
             rates_block::<K, VISC, DELTA>(&mut ga, &b, &me, k, c);
         }
         let gs = ga.map(hsum);
@@ -642,8 +710,8 @@ struct GradientTask<'a, K> {
 impl<K: Kernel> PerParticle for GradientTask<'_, K> {
     type Out = [f64; 2];
     #[inline(always)]
-    fn run(&self, i: usize) -> [f64; 2] {
-        density_gradient_at(i, self.s, self.nl, self.ghosts, self.k, 0.0)
+    fn run(&self, i: usize, wide: Option<Avx2>) -> [f64; 2] {
+        density_gradient_at(i, self.s, self.nl, self.ghosts, self.k, wide)
     }
 }
 
@@ -661,7 +729,7 @@ impl<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool> PerPart
 {
     type Out = ParticleRates;
     #[inline(always)]
-    fn run(&self, i: usize) -> ParticleRates {
-        rates_at::<K, VISC, DELTA, ENERGY>(i, self.s, self.nl, self.ghosts, self.k, self.c)
+    fn run(&self, i: usize, wide: Option<Avx2>) -> ParticleRates {
+        rates_at::<K, VISC, DELTA, ENERGY>(i, self.s, self.nl, self.ghosts, self.k, self.c, wide)
     }
 }

@@ -22,8 +22,145 @@ use crate::sim::CaseSim;
 use std::path::Path;
 use std::sync::Mutex;
 
-/// The tall dam-break case.
-pub struct DamBreakTall;
+/// A tall dam-break case (column a × 2a, n² = 2) measured by its surge front against
+/// Martin & Moyce 1952: the laboratory scale of CASES.md and the peers' speed scene.
+pub struct DamBreakTall {
+    id: &'static str,
+    title: &'static str,
+    /// Default of the case's constant `a` (m).
+    a: f64,
+    quick: &'static [u32],
+    full: &'static [u32],
+    /// The full tier runs to the case's end time (else to [`T_QUICK_END`] as the quick tier).
+    full_to_end: bool,
+    /// The peers' wall times and front RMS at `divisions` (the speed report of issue 14).
+    peers: fn(u32) -> &'static [Peer],
+    /// The case file (`cases/<file>.ron`).
+    file: &'static str,
+    /// Scheme options set on the case file (`--set` pairs): a variant of the same scene.
+    sets: &'static [(&'static str, &'static str)],
+    /// The scheme, for plot legends.
+    scheme: &'static str,
+}
+
+/// The laboratory scale of CASES.md §B (a = 2.25 in).
+pub const DAM_BREAK_TALL: DamBreakTall = DamBreakTall {
+    id: "dam_break_tall",
+    title: "Dam break of a column a × 2a (a = 0.05715 m, n² = 2): surge front z/a (toe on the \
+            floor) against t √(2g/a), Martin & Moyce 1952; RMS relative deviation and mean bias \
+            over t √(2g/a) ≤ 3 and over the whole record (peers 14–16 % at a/Δx = 50–100).",
+    a: 0.05715,
+    quick: &[25],
+    full: &[25, 50, 100],
+    full_to_end: true,
+    peers: no_peers,
+    file: "dam_break_tall",
+    sets: &[],
+    scheme: "δ-SPH, RK4, Gaussian",
+};
+
+/// The peers' speed scene (issue 14): a = 1 m, a 4 m × 3 m open tank, to t √(2g/a) = 3.1;
+/// 5 000 particles at divisions 50 and 20 000 at 100.
+pub const DAM_BREAK_KOSHIZUKA: DamBreakTall = DamBreakTall {
+    id: "dam_break_koshizuka",
+    title: "Speed scene of the peers: dam break of a column 1 m × 2 m in a 4 m × 3 m open tank \
+            (Koshizuka & Oka's geometry), to t √(2g/a) = 3.1; surge front against Martin & \
+            Moyce 1952 (RMS over t √(2g/a) ≤ 3, band ≤ 0.17) and wall time beside \
+            SPHinXsys, DualSPHysics and PySPH at 5 000 and 20 000 particles (same machine \
+            kind, 2 cores).",
+    a: 1.0,
+    quick: &[25],
+    full: &[50, 100],
+    full_to_end: false,
+    peers: koshizuka_peers,
+    file: "dam_break_koshizuka",
+    sets: &[],
+    scheme: "δ-SPH, RK4, Gaussian h/Δx = 1.33 (default)",
+};
+
+/// The speed scene with the δ-term's density gradient computed once per step
+/// (`numerics.density_gradient: StepStart`, issue 14 item 5).
+pub const DAM_BREAK_KOSHIZUKA_STEP_START: DamBreakTall = DamBreakTall {
+    id: "dam_break_koshizuka_step_start",
+    title: "Speed scene of the peers (as dam_break_koshizuka) with the density gradient of the \
+            δ-term computed once per step (numerics.density_gradient: StepStart).",
+    scheme: "δ-SPH, RK4, Gaussian, gradient once per step",
+    sets: &[("numerics.density_gradient", "StepStart")],
+    ..DAM_BREAK_KOSHIZUKA
+};
+
+/// The speed scene with the Wendland C2 kernel at h/Δx = 1.5 (support 3Δx: about 28
+/// neighbours instead of 50; issue 14 item 5).
+pub const DAM_BREAK_KOSHIZUKA_WENDLAND: DamBreakTall = DamBreakTall {
+    id: "dam_break_koshizuka_wendland",
+    title: "Speed scene of the peers (as dam_break_koshizuka) with the Wendland C2 kernel at \
+            h/Δx = 1.5 (support 3Δx, about 28 neighbours).",
+    scheme: "δ-SPH, RK4, Wendland C2 h/Δx = 1.5",
+    sets: &[
+        ("numerics.kernel", "WendlandC2"),
+        ("numerics.h_over_dx", "1.5"),
+    ],
+    ..DAM_BREAK_KOSHIZUKA
+};
+
+/// A peer code's figures on the speed scene (issue 14's table, measured on this machine
+/// kind): wall time (s) and front RMS over t √(2g/a) ≤ 3 (`None`: crashed).
+#[derive(Clone, Copy, Debug)]
+pub struct Peer {
+    /// Code and scheme.
+    pub name: &'static str,
+    /// Wall time to t = 0.70 s (s); `None` when the run crashed.
+    pub wall_s: Option<f64>,
+    /// Front RMS against Martin & Moyce over t √(2g/a) ≤ 3.
+    pub rms: Option<f64>,
+}
+
+fn no_peers(_: u32) -> &'static [Peer] {
+    &[]
+}
+
+/// Issue 14's peer table: divisions 50 (5 000 particles) and 100 (20 000).
+fn koshizuka_peers(divisions: u32) -> &'static [Peer] {
+    const P5000: [Peer; 3] = [
+        Peer {
+            name: "SPHinXsys (Riemann WCSPH, dual time stepping)",
+            wall_s: Some(7.5),
+            rms: Some(0.156),
+        },
+        Peer {
+            name: "DualSPHysics 5.4 CPU (Verlet, Wendland, f32)",
+            wall_s: Some(34.0),
+            rms: Some(0.142),
+        },
+        Peer {
+            name: "PySPH 1.0b2 wcsph",
+            wall_s: Some(25.0),
+            rms: Some(0.147),
+        },
+    ];
+    const P20000: [Peer; 3] = [
+        Peer {
+            name: "SPHinXsys (Riemann WCSPH, dual time stepping)",
+            wall_s: Some(57.0),
+            rms: Some(0.163),
+        },
+        Peer {
+            name: "DualSPHysics 5.4 CPU (Verlet, Wendland, f32)",
+            wall_s: Some(220.0),
+            rms: Some(0.156),
+        },
+        Peer {
+            name: "PySPH 1.0b2 wcsph (crashed at t = 0.41 s)",
+            wall_s: None,
+            rms: None,
+        },
+    ];
+    match divisions {
+        50 => &P5000,
+        100 => &P20000,
+        _ => &[],
+    }
+}
 
 /// Sampling interval of the front in T = t √(2g/a).
 const DT_STAR: f64 = 0.05;
@@ -37,10 +174,25 @@ const ATTACHED_NEIGHBOURS: usize = 2;
 /// resolution and tier (CASES.md states the band for a/Δx ∈ {25, 50, 100}).
 const RMS_GATE: f64 = 0.17;
 
-/// Every run of this process, `(divisions, T_end of the run, RMS over T ≤ 3, front curve)`,
+/// Every run of this process (see [`History`]),
 /// so that a finer run can report its change from the next coarser one (the harness runs the
 /// resolutions coarsest first).
-static HISTORY: Mutex<Vec<(u32, f64, f64, Curve)>> = Mutex::new(Vec::new());
+static HISTORY: Mutex<Vec<History>> = Mutex::new(Vec::new());
+
+/// One run of a speed scene, for the speed plot.
+struct SpeedRun {
+    file: &'static str,
+    scheme: &'static str,
+    particles: usize,
+    wall_s: f64,
+    rms: f64,
+}
+
+/// Every run of this process of a case with peers (see [`DamBreakTall::peers_plot`]).
+static SPEED: Mutex<Vec<SpeedRun>> = Mutex::new(Vec::new());
+
+/// One run in [`HISTORY`]: `(case id, divisions, T_end of the run, RMS over T ≤ 3, front)`.
+type History = (&'static str, u32, f64, f64, Curve);
 
 /// The resolutions of a tier, capped by the environment variable
 /// `MAREA_VALIDATE_MAX_DIVISIONS` when it is set (e.g. `=50` runs the full tier without its
@@ -83,19 +235,17 @@ fn curve_change(fine: &[(f64, f64)], coarse: &[(f64, f64)]) -> f64 {
 
 impl ValidationCase for DamBreakTall {
     fn id(&self) -> &'static str {
-        "dam_break_tall"
+        self.id
     }
 
     fn title(&self) -> &'static str {
-        "Dam break of a column a × 2a (a = 0.05715 m, n² = 2): surge front z/a (toe on the \
-         floor) against t √(2g/a), Martin & Moyce 1952; RMS relative deviation and mean bias \
-         over t √(2g/a) ≤ 3 and over the whole record (peers 14–16 % at a/Δx = 50–100)."
+        self.title
     }
 
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
-            Tier::Quick => vec![25],
-            Tier::Full => capped(vec![25, 50, 100]),
+            Tier::Quick => self.quick.to_vec(),
+            Tier::Full => capped(self.full.to_vec()),
         }
     }
 
@@ -104,13 +254,13 @@ impl ValidationCase for DamBreakTall {
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
-        let mut s = CaseSim::start(self.id(), divisions)?;
-        let a = s.constant("a", 0.05715);
+        let mut s = CaseSim::start_with(self.file, divisions, self.sets)?;
+        let a = s.constant("a", self.a);
         let g = s.constant("g", 9.81);
         let scale = (2.0 * g / a).sqrt(); // T = t · scale
         let t_end_star = match tier {
-            Tier::Quick => T_QUICK_END,
-            Tier::Full => s.end_time * scale,
+            Tier::Full if self.full_to_end => s.end_time * scale,
+            _ => T_QUICK_END.min(s.end_time * scale),
         };
         let n = (t_end_star / DT_STAR + 1e-9).floor() as usize;
         let mut z: Curve = Vec::with_capacity(n + 1);
@@ -200,13 +350,41 @@ impl ValidationCase for DamBreakTall {
             ),
             Metric::report("inside_walls_max", inside_max as f64, Some(0.0), ""),
         ];
+        // The speed report: the peers' figures at this size, and marea's time relative to each.
+        for peer in (self.peers)(divisions) {
+            let short = peer.name.split(' ').next().unwrap_or(peer.name);
+            match peer.wall_s {
+                Some(w) => {
+                    run.metrics
+                        .push(Metric::report(&format!("{short}_wall_s"), w, None, "s"));
+                    run.metrics.push(Metric::report(
+                        &format!("wall_over_{short}"),
+                        run.wall_s / w,
+                        Some(1.0),
+                        "",
+                    ));
+                }
+                None => {
+                    run.metrics
+                        .push(Metric::report(&format!("{short}_completed"), 0.0, None, ""))
+                }
+            }
+            if let Some(r) = peer.rms {
+                run.metrics.push(Metric::report(
+                    &format!("{short}_front_rms_t3"),
+                    r,
+                    None,
+                    "",
+                ));
+            }
+        }
         // Convergence (CASES.md "converging"): change from the next coarser run of this
         // process, of the RMS deviation and of the front curve itself.
         let mut hist = HISTORY.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((nc, _, rms_c, z_c)) = hist
+        if let Some((_, nc, _, rms_c, z_c)) = hist
             .iter()
-            .filter(|h| h.0 < divisions && (h.1 - t_end_star).abs() < 1e-9)
-            .max_by_key(|h| h.0)
+            .filter(|h| h.0 == self.id && h.1 < divisions && (h.2 - t_end_star).abs() < 1e-9)
+            .max_by_key(|h| h.1)
         {
             run.metrics.push(Metric::report(
                 "front_rms_t3_change",
@@ -227,7 +405,19 @@ impl ValidationCase for DamBreakTall {
                 "",
             ));
         }
-        hist.push((divisions, t_end_star, rms3, z.clone()));
+        hist.push((self.id, divisions, t_end_star, rms3, z.clone()));
+        if !(self.peers)(divisions).is_empty() {
+            SPEED
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(SpeedRun {
+                    file: self.file,
+                    scheme: self.scheme,
+                    particles: run.particles,
+                    wall_s: run.wall_s,
+                    rms: if error.is_none() { rms3 } else { f64::NAN },
+                });
+        }
         run.series.insert("front".into(), z);
         run.series.insert("front_all".into(), z_all);
         run.series.insert("experiment".into(), exp);
@@ -235,8 +425,9 @@ impl ValidationCase for DamBreakTall {
     }
 
     fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
+        let id = self.id;
         let mut c = Chart::new(
-            "dam_break_tall: surge front, n² = 2 (Martin & Moyce 1952)",
+            &format!("{id}: surge front, n² = 2 (Martin & Moyce 1952)"),
             "T = t √(2g/a)",
             "z / a",
         );
@@ -255,21 +446,24 @@ impl ValidationCase for DamBreakTall {
             |n| format!("δ-SPH toe, a/Δx = {n}"),
             Style::Line,
         );
-        let file = "dam_break_tall_front.png".to_string();
+        let file = format!("{id}_front.png");
         plot::draw(&dir.join(&file), &c)?;
         let mut plots = vec![Plot {
             file,
-            caption: "dam_break_tall: front z/a against t √(2g/a), experiment (points) and δ-SPH \
-                      toe (lines)"
-                .into(),
+            caption: format!(
+                "{id}: front z/a against t √(2g/a), experiment (points) and δ-SPH toe (lines)"
+            ),
         }];
+        if let Some(p) = self.peers_plot(runs, dir)? {
+            plots.push(p);
+        }
         if let Some(r) = runs.iter().max_by_key(|r| r.divisions) {
             let t = r.metric("t_star_reached").unwrap_or(f64::NAN);
-            let file = "dam_break_tall_particles.png".to_string();
+            let file = format!("{id}_particles.png");
             plot::scatter(
                 &dir.join(&file),
                 &format!(
-                    "dam_break_tall: particles at t √(2g/a) = {t:.2}, a/Δx = {}",
+                    "{id}: particles at t √(2g/a) = {t:.2}, a/Δx = {}",
                     r.divisions
                 ),
                 "p (Pa)",
@@ -277,11 +471,81 @@ impl ValidationCase for DamBreakTall {
             )?;
             plots.push(Plot {
                 file,
-                caption: "dam_break_tall: particles at the last sample, coloured by pressure"
-                    .into(),
+                caption: format!("{id}: particles at the last sample, coloured by pressure"),
             });
         }
         Ok(plots)
+    }
+}
+
+impl DamBreakTall {
+    /// Front RMS against wall time: marea's runs (one point per resolution) beside the
+    /// peers' points at the same sizes (issue 14, item 6); `None` without peers.
+    fn peers_plot(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Option<Plot>> {
+        let sizes: Vec<u32> = runs
+            .iter()
+            .map(|r| r.divisions)
+            .filter(|&n| !(self.peers)(n).is_empty())
+            .collect();
+        // Drawn once, by the default scheme's case (run after its variants).
+        if sizes.is_empty() || !self.sets.is_empty() {
+            return Ok(None);
+        }
+        let mut c = Chart::new(
+            &format!("{}: front RMS (t √(2g/a) ≤ 3) against wall time", self.id),
+            "wall time (s), 2 cores",
+            "front RMS vs Martin & Moyce",
+        );
+        c.log_x = true;
+        c.legend = Legend::LowerLeft;
+        // Every scheme of this scene run so far in the process, one curve each (the default
+        // case comes last in the registry, so its plot holds them all).
+        let speed = SPEED.lock().unwrap_or_else(|e| e.into_inner());
+        let mut schemes: Vec<&str> = Vec::new();
+        for r in speed.iter().filter(|r| r.file == self.file) {
+            if !schemes.contains(&r.scheme) {
+                schemes.push(r.scheme);
+            }
+        }
+        for (k, scheme) in schemes.iter().enumerate() {
+            let mut pts: Vec<(f64, f64, usize)> = speed
+                .iter()
+                .filter(|r| r.file == self.file && r.scheme == *scheme && r.rms.is_finite())
+                .map(|r| (r.wall_s, r.rms, r.particles))
+                .collect();
+            pts.sort_by_key(|p| p.2);
+            for p in &pts {
+                c.notes.push((p.0, p.1, format!("  {}", p.2)));
+            }
+            c = c.with(
+                &format!("marea: {scheme}"),
+                pts.iter().map(|p| (p.0, p.1)).collect(),
+                plot::palette(k),
+                Style::LinePoints,
+            );
+        }
+        let offset = schemes.len();
+        let names: Vec<&str> = (self.peers)(sizes[0]).iter().map(|p| p.name).collect();
+        for (k, name) in names.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = sizes
+                .iter()
+                .filter_map(|&n| {
+                    let p = (self.peers)(n).get(k)?;
+                    Some((p.wall_s?, p.rms?))
+                })
+                .collect();
+            c = c.with(name, pts, plot::palette(offset + k), Style::LinePoints);
+        }
+        let file = format!("{}_speed.png", self.id);
+        plot::draw(&dir.join(&file), &c)?;
+        Ok(Some(Plot {
+            file,
+            caption: format!(
+                "{}: front RMS against wall time, marea and the peers (issue 14's table) at \
+                 5 000 and 20 000 particles",
+                self.id
+            ),
+        }))
     }
 }
 
