@@ -207,3 +207,57 @@ fn blow_up_names_particle_step_time_and_keeps_last_good_frame() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The whole runner is bit-identical with 1 and 2 threads on a scene with walls, a free body
+/// (coupled at every RK stage), wall contact, shifting, a damping zone and energy output:
+/// every output file is compared byte for byte. The dropped hull hits the water at ≈ 0.15 s,
+/// so the run covers the impact.
+#[test]
+fn walls_and_body_runs_are_identical_with_one_and_two_threads() {
+    let go = |threads: usize| {
+        let out = temp_dir(&format!("threads{threads}"));
+        let mut case = Case::load(workspace().join("cases/body_drop.ron")).unwrap();
+        for (k, v) in [
+            ("resolution", "8"),
+            ("end_time", "0.25"),
+            ("output.series", "0.01"),
+            ("output.frames", "0.125"),
+            ("output.energy", "0.01"),
+            ("output.dir", out.to_str().unwrap()),
+        ] {
+            case.set(k, v).unwrap();
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut sim = Simulation::new(case.build().unwrap(), true).unwrap();
+                sim.run(false).unwrap();
+            });
+        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| {
+                let p = e.unwrap().path();
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        files.sort();
+        let _ = std::fs::remove_dir_all(&out);
+        files
+    };
+    let one = go(1);
+    let two = go(2);
+    let names: Vec<&str> = one.iter().map(|f| f.0.as_str()).collect();
+    for want in ["series.csv", "bodies.csv", "energy.csv", "loads.csv"] {
+        assert!(names.contains(&want), "{names:?}");
+    }
+    assert_eq!(one.len(), two.len());
+    for (a, b) in one.iter().zip(&two) {
+        assert_eq!(a.0, b.0);
+        assert!(a.1 == b.1, "{} differs between 1 and 2 threads", a.0);
+    }
+}
