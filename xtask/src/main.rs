@@ -61,6 +61,8 @@ fn main() -> ExitCode {
             [
                 "dam_break_koshizuka_step_start",
                 "dam_break_koshizuka_wendland",
+                "dam_break_koshizuka_fast",
+                "dam_break_koshizuka_cfl2",
                 "dam_break_koshizuka",
             ]
             .map(String::from)

@@ -86,6 +86,7 @@ pub const DAM_BREAK_KOSHIZUKA_STEP_START: DamBreakTall = DamBreakTall {
             δ-term computed once per step (numerics.density_gradient: StepStart).",
     scheme: "δ-SPH, RK4, Gaussian, gradient once per step",
     sets: &[("numerics.density_gradient", "StepStart")],
+    quick: &[],
     ..DAM_BREAK_KOSHIZUKA
 };
 
@@ -100,6 +101,34 @@ pub const DAM_BREAK_KOSHIZUKA_WENDLAND: DamBreakTall = DamBreakTall {
         ("numerics.kernel", "WendlandC2"),
         ("numerics.h_over_dx", "1.5"),
     ],
+    quick: &[],
+    ..DAM_BREAK_KOSHIZUKA
+};
+
+/// The speed scene with both options above: Wendland C2 at h/Δx = 1.5 and the density
+/// gradient once per step.
+pub const DAM_BREAK_KOSHIZUKA_FAST: DamBreakTall = DamBreakTall {
+    id: "dam_break_koshizuka_fast",
+    title: "Speed scene of the peers (as dam_break_koshizuka) with Wendland C2 at h/Δx = 1.5 \
+            and the density gradient once per step.",
+    scheme: "δ-SPH, RK4, Wendland C2 h/Δx = 1.5, gradient once per step",
+    sets: &[
+        ("numerics.kernel", "WendlandC2"),
+        ("numerics.h_over_dx", "1.5"),
+        ("numerics.density_gradient", "StepStart"),
+    ],
+    quick: &[],
+    ..DAM_BREAK_KOSHIZUKA
+};
+
+/// The speed scene at CFL 2 (RK4's acoustic step twice the default), to measure how far the
+/// integrator's stability reaches on an impact.
+pub const DAM_BREAK_KOSHIZUKA_CFL2: DamBreakTall = DamBreakTall {
+    id: "dam_break_koshizuka_cfl2",
+    title: "Speed scene of the peers (as dam_break_koshizuka) at CFL 2 (Δt = 2 h/(c0 + |u|max)).",
+    scheme: "δ-SPH, RK4 at CFL 2, Gaussian",
+    sets: &[("numerics.cfl", "2.0")],
+    quick: &[],
     ..DAM_BREAK_KOSHIZUKA
 };
 
@@ -497,7 +526,7 @@ impl DamBreakTall {
             "front RMS vs Martin & Moyce",
         );
         c.log_x = true;
-        c.legend = Legend::LowerLeft;
+        c.legend = Legend::LowerRight;
         // Every scheme of this scene run so far in the process, one curve each (the default
         // case comes last in the registry, so its plot holds them all).
         let speed = SPEED.lock().unwrap_or_else(|e| e.into_inner());
