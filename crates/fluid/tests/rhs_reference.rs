@@ -28,17 +28,19 @@ fn lane_loops_equal_the_plain_sums() {
         (w(p.x[i] - p.x[j]), w(p.y[i] - p.y[j]))
     };
     let vol = |j: usize| p.m[j] / p.rho[j];
+    // Every neighbour j of i within the support: (j, dx, dy, r², F V_j).
+    let pairs = |i: usize| {
+        (0..n).filter(move |&j| j != i).filter_map(move |j| {
+            let (dx, dy) = rel(i, j);
+            let r2 = dx * dx + dy * dy;
+            (r2 < s2).then(|| (j, dx, dy, r2, k.f(r2) * vol(j)))
+        })
+    };
     // Renormalised density gradient (SPEC §3).
     let grad: Vec<[f64; 2]> = (0..n)
         .map(|i| {
             let (mut m, mut g) = ([0.0; 3], [0.0; 2]);
-            for j in (0..n).filter(|&j| j != i) {
-                let (dx, dy) = rel(i, j);
-                let r2 = dx * dx + dy * dy;
-                if r2 >= s2 {
-                    continue;
-                }
-                let fv = k.f(r2) * vol(j);
+            for (j, dx, dy, _, fv) in pairs(i) {
                 m[0] -= fv * dx * dx;
                 m[1] -= fv * dx * dy;
                 m[2] -= fv * dy * dy;
@@ -61,13 +63,7 @@ fn lane_loops_equal_the_plain_sums() {
     let mut worst = [0.0f64; 4];
     for i in 0..n {
         let (mut div, mut diff, mut a, mut visc, mut vdiss) = (0.0, 0.0, [0.0; 2], [0.0; 2], 0.0);
-        for j in (0..n).filter(|&j| j != i) {
-            let (dx, dy) = rel(i, j);
-            let r2 = dx * dx + dy * dy;
-            if r2 >= s2 {
-                continue;
-            }
-            let fv = k.f(r2) * vol(j);
+        for (j, dx, dy, r2, fv) in pairs(i) {
             let ur = (p.u[j] - p.u[i]) * dx + (p.v[j] - p.v[i]) * dy;
             div += ur * fv;
             let ps = pressure(p.rho[i]) + pressure(p.rho[j]);
