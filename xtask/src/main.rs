@@ -63,6 +63,7 @@ fn main() -> ExitCode {
                 "dam_break_koshizuka_wendland",
                 "dam_break_koshizuka_fast",
                 "dam_break_koshizuka_cfl2",
+                "dam_break_koshizuka_cfl2_step_start",
                 "dam_break_koshizuka",
             ]
             .map(String::from)

@@ -133,6 +133,7 @@ pub fn all() -> Vec<&'static dyn ValidationCase> {
         &dam_break_tall::DAM_BREAK_KOSHIZUKA_WENDLAND,
         &dam_break_tall::DAM_BREAK_KOSHIZUKA_FAST,
         &dam_break_tall::DAM_BREAK_KOSHIZUKA_CFL2,
+        &dam_break_tall::DAM_BREAK_KOSHIZUKA_CFL2_STEP_START,
         &dam_break_tall::DAM_BREAK_KOSHIZUKA,
         &dam_break::DamBreak,
         &dam_break::DamBreakRe1000,

@@ -41,7 +41,21 @@ pub struct DamBreakTall {
     sets: &'static [(&'static str, &'static str)],
     /// The scheme, for plot legends.
     scheme: &'static str,
+    /// Known failures of this scene (see [`ValidationCase::known_failures`]).
+    known: &'static [(&'static str, &'static str)],
 }
+
+/// The speed scene's front at a/Δx = 100 (20 000 particles) is just outside the band, with
+/// every scheme: an open defect, not a tolerance.
+const KOSHIZUKA_FRONT_AT_100: &[(&str, &str)] = &[(
+    "front_rms_t3",
+    "at a/Δx = 100 (20 000 particles) the front RMS over T ≤ 3 is 0.1701 with the default \
+     scheme, the same before and after issue 14's speed work (commit 846b5b4: 0.17007; now \
+     0.17007), 0.1701 with StepStart or CFL 2 and 0.1724 with Wendland C2 h/Δx = 1.5; at 50 it \
+     is 0.1642 (0.1697 Wendland), at 25 0.1537. The toe runs ahead of Martin & Moyce as the \
+     peers' does (0.156–0.163 for them at 20 000) and the RMS grows with resolution: cause \
+     open (the run-up and impact work of issue 15).",
+)];
 
 /// The laboratory scale of CASES.md §B (a = 2.25 in).
 pub const DAM_BREAK_TALL: DamBreakTall = DamBreakTall {
@@ -57,6 +71,7 @@ pub const DAM_BREAK_TALL: DamBreakTall = DamBreakTall {
     file: "dam_break_tall",
     sets: &[],
     scheme: "δ-SPH, RK4, Gaussian",
+    known: &[],
 };
 
 /// The peers' speed scene (issue 14): a = 1 m, a 4 m × 3 m open tank, to t √(2g/a) = 3.1;
@@ -76,6 +91,7 @@ pub const DAM_BREAK_KOSHIZUKA: DamBreakTall = DamBreakTall {
     file: "dam_break_koshizuka",
     sets: &[],
     scheme: "δ-SPH, RK4, Gaussian h/Δx = 1.33 (default)",
+    known: KOSHIZUKA_FRONT_AT_100,
 };
 
 /// The speed scene with the δ-term's density gradient computed once per step
@@ -128,6 +144,21 @@ pub const DAM_BREAK_KOSHIZUKA_CFL2: DamBreakTall = DamBreakTall {
     title: "Speed scene of the peers (as dam_break_koshizuka) at CFL 2 (Δt = 2 h/(c0 + |u|max)).",
     scheme: "δ-SPH, RK4 at CFL 2, Gaussian",
     sets: &[("numerics.cfl", "2.0")],
+    quick: &[],
+    ..DAM_BREAK_KOSHIZUKA
+};
+
+/// The speed scene at CFL 2 with the density gradient once per step (the Gaussian kernel of
+/// the thesis kept).
+pub const DAM_BREAK_KOSHIZUKA_CFL2_STEP_START: DamBreakTall = DamBreakTall {
+    id: "dam_break_koshizuka_cfl2_step_start",
+    title: "Speed scene of the peers (as dam_break_koshizuka) at CFL 2 with the density \
+            gradient once per step.",
+    scheme: "δ-SPH, RK4 at CFL 2, Gaussian, gradient once per step",
+    sets: &[
+        ("numerics.cfl", "2.0"),
+        ("numerics.density_gradient", "StepStart"),
+    ],
     quick: &[],
     ..DAM_BREAK_KOSHIZUKA
 };
@@ -280,6 +311,10 @@ impl ValidationCase for DamBreakTall {
 
     fn error_metrics(&self) -> &'static [&'static str] {
         &["front_rms_t3", "front_rms_all"]
+    }
+
+    fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
+        self.known
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
