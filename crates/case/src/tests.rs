@@ -554,9 +554,37 @@ fn set_overrides_and_rechecks() {
     assert!(e.to_string().contains("whole number"), "{e}");
     let e = c.set("numerics.kernel", "Cubic").unwrap_err();
     assert!(e.to_string().contains("WendlandC2"), "{e}");
+    let e = c.set("numerics.density_gradient", "Lazy").unwrap_err();
+    assert!(
+        e.to_string().contains("EveryStage") && e.to_string().contains("StepStart"),
+        "{e}"
+    );
     // A value that parses but fails the checks.
     let e = c.set("numerics.h_over_dx", "5").unwrap_err();
     assert!(matches!(e, CaseError::Invalid { .. }) && e.to_string().contains("h_over_dx"));
+}
+
+/// `numerics.density_gradient` reaches the fluid: every stage by default, once per step when
+/// asked (from the RON field or `--set`).
+#[test]
+fn density_gradient_reaches_the_fluid() {
+    use marea_fluid::DensityGradient;
+    let mut c = load("elliptic_patch.ron");
+    c.set("resolution", "8").unwrap();
+    let cfg = |c: &Case| c.build().unwrap().fluid.config().density_gradient;
+    assert_eq!(cfg(&c), DensityGradient::EveryStage);
+    c.set("numerics.density_gradient", "StepStart").unwrap();
+    assert_eq!(cfg(&c), DensityGradient::StepStart);
+    let text = std::fs::read_to_string(cases_dir().join("elliptic_patch.ron")).unwrap();
+    let patched = text.replacen(
+        "kernel: Gaussian,",
+        "kernel: Gaussian, density_gradient: StepStart,",
+        1,
+    );
+    assert_ne!(patched, text);
+    let mut r = Case::from_ron_str(&patched, "patched").unwrap();
+    r.set("resolution", "8").unwrap();
+    assert_eq!(cfg(&r), DensityGradient::StepStart);
 }
 
 #[test]

@@ -101,3 +101,58 @@ fn lane_loops_equal_the_plain_sums() {
         assert!(*w < 1e-9, "rate {q}: worst relative difference {w:e}");
     }
 }
+
+/// `DensityGradient::StepStart` reuses the step's first gradient in the later RK4 stages. On
+/// a smooth density wave (periodic box, ρ = ρ0 (1 + 10⁻³ sin 2πx), at rest, ν = 0) the
+/// gradient changes within a step only as the wave does (about 5 % of its amplitude per step
+/// at c0 = 10 m/s, Δt = h/c0), so the step differs from the reference one by 0.4 % of the
+/// step's own change of ρ (measured); dropping the gradient at the later stages instead (ψ
+/// without its correction, the mistake this guards against) differs by 16 %. The bound, 2 %,
+/// separates the two.
+#[test]
+fn step_start_gradient_equals_every_stage_on_a_smooth_wave() {
+    use marea_fluid::{DensityGradient, Fluid, FluidConfig, Particles, Periodicity};
+    let n = 24;
+    let dx = 1.0 / n as f64;
+    let mut p = Particles::with_capacity(n * n);
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+            let rho = 1.0 + 1e-3 * (std::f64::consts::TAU * x).sin();
+            p.push(x, y, 0.0, 0.0, rho, dx * dx);
+        }
+    }
+    let mut cfg = FluidConfig::new(dx, 1.0, 10.0);
+    cfg.periodic = Periodicity {
+        x: Some((0.0, 1.0)),
+        y: Some((0.0, 1.0)),
+    };
+    let run = |g: DensityGradient| {
+        let mut c = cfg.clone();
+        c.density_gradient = g;
+        let mut f = Fluid::new(c, p.clone()).unwrap();
+        f.step(f64::INFINITY).unwrap();
+        let q = f.particles();
+        let mut v: Vec<(u32, f64)> = (0..q.len()).map(|i| (q.id[i], q.rho[i])).collect();
+        v.sort_by_key(|e| e.0);
+        v
+    };
+    let every = run(DensityGradient::EveryStage);
+    let start = run(DensityGradient::StepStart);
+    let change = every
+        .iter()
+        .enumerate()
+        .map(|(k, e)| (e.1 - p.rho[k]).abs())
+        .fold(0.0, f64::max);
+    let diff = every
+        .iter()
+        .zip(&start)
+        .map(|(a, b)| (a.1 - b.1).abs())
+        .fold(0.0, f64::max);
+    eprintln!("step change {change:e}, StepStart − EveryStage {diff:e}");
+    assert!(diff > 0.0, "the option had no effect");
+    assert!(
+        diff < 0.02 * change,
+        "difference {diff:e} against the step's change {change:e}"
+    );
+}
