@@ -58,16 +58,13 @@ fn main() -> ExitCode {
         Command::Validate { tier, only, out } => (tier, only, out, "validation"),
         Command::Bench { out } => (
             registry::Tier::Full,
-            [
-                "dam_break_koshizuka_step_start",
-                "dam_break_koshizuka_wendland",
-                "dam_break_koshizuka_fast",
-                "dam_break_koshizuka_cfl2",
-                "dam_break_koshizuka_cfl2_step_start",
-                "dam_break_koshizuka",
-            ]
-            .map(String::from)
-            .to_vec(),
+            // The speed scene and its scheme variants, as registered (the default last).
+            registry::all()
+                .iter()
+                .map(|c| c.id())
+                .filter(|id| id.starts_with("dam_break_koshizuka"))
+                .map(String::from)
+                .collect(),
             out,
             "bench",
         ),

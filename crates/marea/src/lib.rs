@@ -860,17 +860,19 @@ impl Simulation {
                 self.last_dt = r.dt;
                 self.write_due(false)
             }
-            Err(FluidError::Boundary { source, .. }) if source.is::<coupling::BodyError>() => {
-                // The step stopped at the failing stage: fluid and bodies hold the state of
-                // its start, which the tables then record.
-                let _ = self.write_tables();
-                let b = source
-                    .downcast::<coupling::BodyError>()
-                    .expect("checked by `is`");
-                Err(RunError::Body {
-                    name: b.name,
-                    error: b.error,
-                })
+            Err(FluidError::Boundary { step, time, source }) => {
+                match source.downcast::<coupling::BodyError>() {
+                    Ok(b) => {
+                        // The step stopped at the failing stage: fluid and bodies hold the
+                        // state of its start, which the tables then record.
+                        let _ = self.write_tables();
+                        Err(RunError::Body {
+                            name: b.name,
+                            error: b.error,
+                        })
+                    }
+                    Err(source) => Err(self.fail(FluidError::Boundary { step, time, source })),
+                }
             }
             Err(e) => Err(self.fail(e)),
         }

@@ -33,8 +33,8 @@ pub struct DamBreakTall {
     full: &'static [u32],
     /// The full tier runs to the case's end time (else to [`T_QUICK_END`] as the quick tier).
     full_to_end: bool,
-    /// The peers' wall times and front RMS at `divisions` (the speed report of issue 14).
-    peers: fn(u32) -> &'static [Peer],
+    /// The peers' wall times and front RMS on this scene (the speed report of issue 14).
+    peers: &'static [Peer],
     /// The case file (`cases/<file>.ron`).
     file: &'static str,
     /// Scheme options set on the case file (`--set` pairs): a variant of the same scene.
@@ -67,7 +67,7 @@ pub const DAM_BREAK_TALL: DamBreakTall = DamBreakTall {
     quick: &[25],
     full: &[25, 50, 100],
     full_to_end: true,
-    peers: no_peers,
+    peers: &[],
     file: "dam_break_tall",
     sets: &[],
     scheme: "δ-SPH, RK4, Gaussian",
@@ -87,7 +87,7 @@ pub const DAM_BREAK_KOSHIZUKA: DamBreakTall = DamBreakTall {
     quick: &[25],
     full: &[50, 100],
     full_to_end: false,
-    peers: koshizuka_peers,
+    peers: KOSHIZUKA_PEERS,
     file: "dam_break_koshizuka",
     sets: &[],
     scheme: "δ-SPH, RK4, Gaussian h/Δx = 1.33 (default)",
@@ -164,63 +164,45 @@ pub const DAM_BREAK_KOSHIZUKA_CFL2_STEP_START: DamBreakTall = DamBreakTall {
 };
 
 /// A peer code's figures on the speed scene (issue 14's table, measured on this machine
-/// kind): wall time (s) and front RMS over t √(2g/a) ≤ 3 (`None`: crashed).
+/// kind), at each size it was run.
 #[derive(Clone, Copy, Debug)]
 pub struct Peer {
     /// Code and scheme.
     pub name: &'static str,
-    /// Wall time to t = 0.70 s (s); `None` when the run crashed.
-    pub wall_s: Option<f64>,
-    /// Front RMS against Martin & Moyce over t √(2g/a) ≤ 3.
-    pub rms: Option<f64>,
+    /// The runs: `(divisions, wall time to t = 0.70 s (s), front RMS against Martin & Moyce
+    /// over t √(2g/a) ≤ 3)`; `None` where the run crashed.
+    pub runs: &'static [(u32, Option<f64>, Option<f64>)],
 }
 
-fn no_peers(_: u32) -> &'static [Peer] {
-    &[]
-}
-
-/// Issue 14's peer table: divisions 50 (5 000 particles) and 100 (20 000).
-fn koshizuka_peers(divisions: u32) -> &'static [Peer] {
-    const P5000: [Peer; 3] = [
-        Peer {
-            name: "SPHinXsys (Riemann WCSPH, dual time stepping)",
-            wall_s: Some(7.5),
-            rms: Some(0.156),
-        },
-        Peer {
-            name: "DualSPHysics 5.4 CPU (Verlet, Wendland, f32)",
-            wall_s: Some(34.0),
-            rms: Some(0.142),
-        },
-        Peer {
-            name: "PySPH 1.0b2 wcsph",
-            wall_s: Some(25.0),
-            rms: Some(0.147),
-        },
-    ];
-    const P20000: [Peer; 3] = [
-        Peer {
-            name: "SPHinXsys (Riemann WCSPH, dual time stepping)",
-            wall_s: Some(57.0),
-            rms: Some(0.163),
-        },
-        Peer {
-            name: "DualSPHysics 5.4 CPU (Verlet, Wendland, f32)",
-            wall_s: Some(220.0),
-            rms: Some(0.156),
-        },
-        Peer {
-            name: "PySPH 1.0b2 wcsph (crashed at t = 0.41 s)",
-            wall_s: None,
-            rms: None,
-        },
-    ];
-    match divisions {
-        50 => &P5000,
-        100 => &P20000,
-        _ => &[],
+impl Peer {
+    /// The peer's `(wall time, RMS)` at `divisions`, if it was run there.
+    fn at(&self, divisions: u32) -> Option<(Option<f64>, Option<f64>)> {
+        self.runs
+            .iter()
+            .find(|r| r.0 == divisions)
+            .map(|r| (r.1, r.2))
     }
 }
+
+/// Issue 14's peer table: divisions 50 (5 000 particles) and 100 (20 000); PySPH crashed at
+/// t = 0.41 s at 20 000.
+const KOSHIZUKA_PEERS: &[Peer] = &[
+    Peer {
+        name: "SPHinXsys (Riemann WCSPH, dual time stepping)",
+        runs: &[(50, Some(7.5), Some(0.156)), (100, Some(57.0), Some(0.163))],
+    },
+    Peer {
+        name: "DualSPHysics 5.4 CPU (Verlet, Wendland, f32)",
+        runs: &[
+            (50, Some(34.0), Some(0.142)),
+            (100, Some(220.0), Some(0.156)),
+        ],
+    },
+    Peer {
+        name: "PySPH 1.0b2 wcsph",
+        runs: &[(50, Some(25.0), Some(0.147)), (100, None, None)],
+    },
+];
 
 /// Sampling interval of the front in T = t √(2g/a).
 const DT_STAR: f64 = 0.05;
@@ -234,25 +216,25 @@ const ATTACHED_NEIGHBOURS: usize = 2;
 /// resolution and tier (CASES.md states the band for a/Δx ∈ {25, 50, 100}).
 const RMS_GATE: f64 = 0.17;
 
-/// Every run of this process (see [`History`]),
-/// so that a finer run can report its change from the next coarser one (the harness runs the
-/// resolutions coarsest first).
-static HISTORY: Mutex<Vec<History>> = Mutex::new(Vec::new());
-
-/// One run of a speed scene, for the speed plot.
-struct SpeedRun {
+/// One run of a case of this module in this process: for the change from the next coarser
+/// run (the harness runs the resolutions coarsest first) and for the speed plot.
+struct Record {
+    id: &'static str,
     file: &'static str,
     scheme: &'static str,
+    divisions: u32,
     particles: usize,
     wall_s: f64,
+    /// T = t √(2g/a) the run was meant to reach.
+    t_end_star: f64,
+    /// Front RMS over T ≤ 3 (of the part run, when the run stopped).
     rms: f64,
+    completed: bool,
+    front: Curve,
 }
 
-/// Every run of this process of a case with peers (see [`DamBreakTall::peers_plot`]).
-static SPEED: Mutex<Vec<SpeedRun>> = Mutex::new(Vec::new());
-
-/// One run in [`HISTORY`]: `(case id, divisions, T_end of the run, RMS over T ≤ 3, front)`.
-type History = (&'static str, u32, f64, f64, Curve);
+/// Every run of this process.
+static RECORDS: Mutex<Vec<Record>> = Mutex::new(Vec::new());
 
 /// The resolutions of a tier, capped by the environment variable
 /// `MAREA_VALIDATE_MAX_DIVISIONS` when it is set (e.g. `=50` runs the full tier without its
@@ -415,9 +397,13 @@ impl ValidationCase for DamBreakTall {
             Metric::report("inside_walls_max", inside_max as f64, Some(0.0), ""),
         ];
         // The speed report: the peers' figures at this size, and marea's time relative to each.
-        for peer in (self.peers)(divisions) {
+        for (peer, (wall, rms)) in self
+            .peers
+            .iter()
+            .filter_map(|p| p.at(divisions).map(|a| (p, a)))
+        {
             let short = peer.name.split(' ').next().unwrap_or(peer.name);
-            match peer.wall_s {
+            match wall {
                 Some(w) => {
                     run.metrics
                         .push(Metric::report(&format!("{short}_wall_s"), w, None, "s"));
@@ -433,7 +419,7 @@ impl ValidationCase for DamBreakTall {
                         .push(Metric::report(&format!("{short}_completed"), 0.0, None, ""))
                 }
             }
-            if let Some(r) = peer.rms {
+            if let Some(r) = rms {
                 run.metrics.push(Metric::report(
                     &format!("{short}_front_rms_t3"),
                     r,
@@ -444,44 +430,47 @@ impl ValidationCase for DamBreakTall {
         }
         // Convergence (CASES.md "converging"): change from the next coarser run of this
         // process, of the RMS deviation and of the front curve itself.
-        let mut hist = HISTORY.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, nc, _, rms_c, z_c)) = hist
+        let mut records = RECORDS.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(coarser) = records
             .iter()
-            .filter(|h| h.0 == self.id && h.1 < divisions && (h.2 - t_end_star).abs() < 1e-9)
-            .max_by_key(|h| h.1)
+            .filter(|h| {
+                h.id == self.id
+                    && h.divisions < divisions
+                    && (h.t_end_star - t_end_star).abs() < 1e-9
+            })
+            .max_by_key(|h| h.divisions)
         {
             run.metrics.push(Metric::report(
                 "front_rms_t3_change",
-                rms3 - rms_c,
+                rms3 - coarser.rms,
                 None,
                 "",
             ));
             run.metrics.push(Metric::report(
                 "front_curve_change_rms",
-                curve_change(&z, z_c),
+                curve_change(&z, &coarser.front),
                 None,
                 "",
             ));
             run.metrics.push(Metric::report(
                 "change_from_divisions",
-                *nc as f64,
+                coarser.divisions as f64,
                 None,
                 "",
             ));
         }
-        hist.push((self.id, divisions, t_end_star, rms3, z.clone()));
-        if !(self.peers)(divisions).is_empty() {
-            SPEED
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .push(SpeedRun {
-                    file: self.file,
-                    scheme: self.scheme,
-                    particles: run.particles,
-                    wall_s: run.wall_s,
-                    rms: if error.is_none() { rms3 } else { f64::NAN },
-                });
-        }
+        records.push(Record {
+            id: self.id,
+            file: self.file,
+            scheme: self.scheme,
+            divisions,
+            particles: run.particles,
+            wall_s: run.wall_s,
+            t_end_star,
+            rms: rms3,
+            completed: error.is_none(),
+            front: z.clone(),
+        });
         run.series.insert("front".into(), z);
         run.series.insert("front_all".into(), z_all);
         run.series.insert("experiment".into(), exp);
@@ -549,7 +538,7 @@ impl DamBreakTall {
         let sizes: Vec<u32> = runs
             .iter()
             .map(|r| r.divisions)
-            .filter(|&n| !(self.peers)(n).is_empty())
+            .filter(|&n| self.peers.iter().any(|p| p.at(n).is_some()))
             .collect();
         // Drawn once, by the default scheme's case (run after its variants).
         if sizes.is_empty() || !self.sets.is_empty() {
@@ -564,9 +553,13 @@ impl DamBreakTall {
         c.legend = Legend::LowerRight;
         // Every scheme of this scene run so far in the process, one curve each (the default
         // case comes last in the registry, so its plot holds them all).
-        let speed = SPEED.lock().unwrap_or_else(|e| e.into_inner());
+        let records = RECORDS.lock().unwrap_or_else(|e| e.into_inner());
+        let speed: Vec<&Record> = records
+            .iter()
+            .filter(|r| r.file == self.file && sizes.contains(&r.divisions))
+            .collect();
         let mut schemes: Vec<&str> = Vec::new();
-        for r in speed.iter().filter(|r| r.file == self.file) {
+        for r in &speed {
             if !schemes.contains(&r.scheme) {
                 schemes.push(r.scheme);
             }
@@ -574,7 +567,7 @@ impl DamBreakTall {
         for (k, scheme) in schemes.iter().enumerate() {
             let mut pts: Vec<(f64, f64, usize)> = speed
                 .iter()
-                .filter(|r| r.file == self.file && r.scheme == *scheme && r.rms.is_finite())
+                .filter(|r| r.scheme == *scheme && r.completed)
                 .map(|r| (r.wall_s, r.rms, r.particles))
                 .collect();
             pts.sort_by_key(|p| p.2);
@@ -589,16 +582,13 @@ impl DamBreakTall {
             );
         }
         let offset = schemes.len();
-        let names: Vec<&str> = (self.peers)(sizes[0]).iter().map(|p| p.name).collect();
-        for (k, name) in names.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = sizes
+        for (k, peer) in self.peers.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = peer
+                .runs
                 .iter()
-                .filter_map(|&n| {
-                    let p = (self.peers)(n).get(k)?;
-                    Some((p.wall_s?, p.rms?))
-                })
+                .filter_map(|&(_, w, r)| Some((w?, r?)))
                 .collect();
-            c = c.with(name, pts, plot::palette(offset + k), Style::LinePoints);
+            c = c.with(peer.name, pts, plot::palette(offset + k), Style::LinePoints);
         }
         let file = format!("{}_speed.png", self.id);
         plot::draw(&dir.join(&file), &c)?;
