@@ -8,7 +8,7 @@
 
 use marea::coupling::{Coupled, CoupledBody};
 use marea_boundary::{Motion, SlipCondition, Solid, Walls};
-use marea_fluid::{Fluid, FluidConfig, GhostBoundary, KernelKind, Particles, Periodicity};
+use marea_fluid::{Fluid, FluidConfig, KernelKind, Particles, Periodicity};
 use marea_rigid::{BodyState, MassProperties, Motion as BodyMotion, RigidBody};
 use marea_tests::Rng;
 use nalgebra::{Point2, Vector2};
@@ -56,7 +56,7 @@ fn periodic_ball(n: usize, r: f64, rho_b: f64, vel: [f64; 2], seed: u64) -> (Flu
         omega: 0.3,
     };
     let mut walls = Walls::new(&cfg);
-    let (motion, law) = CoupledBody::solid_motion(&start);
+    let motion = CoupledBody::solid_motion(&start);
     let solid = walls
         .add(
             "ball",
@@ -70,8 +70,8 @@ fn periodic_ball(n: usize, r: f64, rho_b: f64, vel: [f64; 2], seed: u64) -> (Flu
     let m = rho_b * std::f64::consts::PI * r * r;
     let mass = MassProperties::given(m, [c.x, c.y], 0.5 * m * r * r).unwrap();
     let body = RigidBody::new(mass, BodyMotion::free()).unwrap();
-    let cb = CoupledBody::new("ball", solid, std::sync::Arc::new(body), start, law);
-    (fluid, Coupled::new(walls, vec![cb], [0.0, 0.0]))
+    let cb = CoupledBody::new("ball", solid, std::sync::Arc::new(body), start);
+    (fluid, Coupled::new(walls, vec![cb], [0.0, 0.0]).unwrap())
 }
 
 fn momentum(f: &Fluid, c: &Coupled) -> ([f64; 2], f64) {
@@ -102,7 +102,7 @@ proptest! {
         let (mut f, mut c) = periodic_ball(n, r, 1000.0 * rho_ratio, [u, v], seed);
         let (p0, scale) = momentum(&f, &c);
         for _ in 0..10 {
-            f.step_with(f64::INFINITY, Some(&mut c as &mut dyn GhostBoundary)).unwrap();
+            c.step(&mut f, f64::INFINITY).unwrap();
         }
         let (p1, _) = momentum(&f, &c);
         let b = &c.bodies[0];
@@ -120,7 +120,7 @@ proptest! {
 fn add_box(walls: &mut Walls, x0: f64, x1: f64, yb: f64, yt: f64, density: f64) -> CoupledBody {
     let gc = [0.5 * (x0 + x1), 0.5 * (yb + yt)];
     let start = BodyState::at_rest(gc, 0.0);
-    let (motion, law) = CoupledBody::solid_motion(&start);
+    let motion = CoupledBody::solid_motion(&start);
     let solid = walls
         .add(
             "box",
@@ -134,7 +134,7 @@ fn add_box(walls: &mut Walls, x0: f64, x1: f64, yb: f64, yt: f64, density: f64) 
     let verts = [[x0, yb], [x1, yb], [x1, yt], [x0, yt]];
     let mass = MassProperties::from_polygon(&verts, density).unwrap();
     let body = RigidBody::new(mass, BodyMotion::free()).unwrap();
-    CoupledBody::new("box", solid, std::sync::Arc::new(body), start, law)
+    CoupledBody::new("box", solid, std::sync::Arc::new(body), start)
 }
 
 /// A box B = 2D, ρ_B = ρ0/2, at its Archimedes draft d = D/2 in a tank at rest: over
@@ -178,13 +178,12 @@ fn floating_box_stays_at_its_draft() {
         .unwrap();
     let gc = [0.5 * width, yb + 0.5 * big_d];
     let cb = add_box(&mut walls, x0, x1, yb, yt, 0.5 * rho0);
-    let mut c = Coupled::new(walls, vec![cb], [0.0, -g]);
+    let mut c = Coupled::new(walls, vec![cb], [0.0, -g]).unwrap();
     let t_end = 5.0 * (big_d / g).sqrt();
     let mut worst_dy: f64 = 0.0;
     let mut worst_roll: f64 = 0.0;
     while f.time() < t_end {
-        f.step_with(f64::INFINITY, Some(&mut c as &mut dyn GhostBoundary))
-            .unwrap();
+        c.step(&mut f, f64::INFINITY).unwrap();
         let s = c.bodies[0].state;
         worst_dy = worst_dy.max((s.position[1] - gc[1]).abs());
         worst_roll = worst_roll.max(s.angle.abs());
@@ -255,11 +254,10 @@ fn heavy_box_lands_on_the_floor() {
         )
         .unwrap();
     let cb = add_box(&mut walls, x0, x1, yb, yt, 2.0 * rho0);
-    let mut c = Coupled::new(walls, vec![cb], [0.0, -g]);
+    let mut c = Coupled::new(walls, vec![cb], [0.0, -g]).unwrap();
     let mut lowest: f64 = f64::INFINITY;
     while f.time() < 0.6 {
-        f.step_with(f64::INFINITY, Some(&mut c as &mut dyn GhostBoundary))
-            .unwrap();
+        c.step(&mut f, f64::INFINITY).unwrap();
         lowest = lowest.min(c.bodies[0].state.position[1] - 0.5 * d);
     }
     let cb = &c.bodies[0];
@@ -331,7 +329,7 @@ fn two_bodies_bounce_with_momentum_conserved() {
     a.start = a.state;
     b.state.velocity = [-0.3, 0.05];
     b.start = b.state;
-    let mut c = Coupled::new(walls, vec![a, b], [0.0, 0.0]);
+    let mut c = Coupled::new(walls, vec![a, b], [0.0, 0.0]).unwrap();
     let total = |c: &Coupled, t: f64| {
         let (mut l, mut ang) = ([0.0; 2], 0.0);
         for cb in &c.bodies {
@@ -346,8 +344,7 @@ fn two_bodies_bounce_with_momentum_conserved() {
     let scale = l0[0].abs().max(1e-30);
     let mut gap_min = f64::INFINITY;
     while f.time() < 0.3 {
-        f.step_with(f64::INFINITY, Some(&mut c as &mut dyn GhostBoundary))
-            .unwrap();
+        c.step(&mut f, f64::INFINITY).unwrap();
         let (sa, sb) = (c.bodies[0].state, c.bodies[1].state);
         gap_min = gap_min.min((sb.position[0] - 0.025) - (sa.position[0] + 0.05));
     }
@@ -374,4 +371,57 @@ fn two_bodies_bounce_with_momentum_conserved() {
         sb.velocity[0] - sa.velocity[0] > 0.0,
         "they do not separate"
     );
+}
+
+/// An external load that becomes non-finite from time `after` (s) on.
+#[derive(Debug)]
+struct FailsAfter(f64);
+
+impl marea_rigid::ExternalLoad for FailsAfter {
+    fn load(&self, t: f64, _state: &BodyState) -> [f64; 3] {
+        if t > self.0 {
+            [f64::NAN, 0.0, 0.0]
+        } else {
+            [0.0; 3]
+        }
+    }
+}
+
+/// The driver of a coupled step stops at the stage where a body fails, with the body's error,
+/// and leaves fluid and body as they were at the step's start (so that the outputs written
+/// after the failure show the last good state).
+#[test]
+fn a_body_failing_mid_step_leaves_fluid_and_body_at_the_step_start() {
+    let (mut f, mut c) = periodic_ball(16, 0.3, 1000.0, [0.2, 0.0], 7);
+    let mass = c.bodies[0].body.mass_properties().clone();
+    let body = RigidBody::new(mass, BodyMotion::free())
+        .unwrap()
+        .with_load(Box::new(FailsAfter(0.0)));
+    // Fails at the second stage of the first step (t = t0 + dt/2 > 0), not at the first.
+    c.bodies[0].body = std::sync::Arc::new(body);
+    let x0 = f.particles().x.clone();
+    let u0 = f.particles().u.clone();
+    let s0 = c.bodies[0].state;
+    let w0 = c.bodies[0].work;
+    let err = c.step(&mut f, f64::INFINITY).unwrap_err();
+    assert!(
+        matches!(err, marea::coupling::StepError::Body(ref b) if b.name == "ball"),
+        "{err}"
+    );
+    assert_eq!(f.time(), 0.0);
+    assert_eq!(f.steps(), 0);
+    // The particles may have been re-sorted by the step's grid; compare as sets of values.
+    let sorted = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    assert_eq!(sorted(&f.particles().x), sorted(&x0));
+    assert_eq!(sorted(&f.particles().u), sorted(&u0));
+    assert_eq!(c.bodies[0].state, s0);
+    assert_eq!(c.bodies[0].work, w0);
+    // A healthy body, same scene: the step completes.
+    let (mut f, mut c) = periodic_ball(16, 0.3, 1000.0, [0.2, 0.0], 7);
+    let r = c.step(&mut f, f64::INFINITY).unwrap();
+    assert!(r.dt > 0.0 && c.bodies[0].state != s0);
 }

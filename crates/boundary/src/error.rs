@@ -38,6 +38,14 @@ pub enum BoundaryError {
         /// What is wrong with the polygon (vertex numbers count the file's vertex lines from 0).
         source: Box<BoundaryError>,
     },
+    /// A pose was set on a solid whose motion is not [`crate::Motion::Driven`].
+    #[error(
+        "solid `{solid}` is not driven by a body: only a solid added with `Motion::Driven` takes a pose from the step's driver"
+    )]
+    NotDriven {
+        /// The solid's name.
+        solid: String,
+    },
     /// A polygon is not a simple closed curve with a positive area.
     #[error("invalid polygon: {0}")]
     Polygon(String),

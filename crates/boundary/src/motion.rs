@@ -62,45 +62,6 @@ pub trait MotionLaw: Send + Sync + Debug {
     fn at(&self, t: f64) -> RigidKinematics;
 }
 
-/// A motion set from outside, stage by stage: the kinematics of a body whose motion is
-/// computed by a rigid-body solver (SPEC §6). [`MotionLaw::at`] returns the last kinematics
-/// given to [`DrivenLaw::set`], whatever the time asked: the coupler sets them before each
-/// stage (pose and velocity of the stage, acceleration of the last evaluated stage, used by the
-/// pressure mirror's Neumann condition).
-#[derive(Debug, Default)]
-pub struct DrivenLaw {
-    kin: std::sync::RwLock<RigidKinematics>,
-}
-
-impl DrivenLaw {
-    /// A law at rest at its reference pose.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Sets the kinematics returned from now on.
-    pub fn set(&self, k: RigidKinematics) {
-        *self
-            .kin
-            .write()
-            .expect("the driven law's lock is never poisoned") = k;
-    }
-
-    /// The kinematics last set.
-    pub fn get(&self) -> RigidKinematics {
-        *self
-            .kin
-            .read()
-            .expect("the driven law's lock is never poisoned")
-    }
-}
-
-impl MotionLaw for DrivenLaw {
-    fn at(&self, _t: f64) -> RigidKinematics {
-        self.get()
-    }
-}
-
 /// Degree of freedom of a named motion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dof {
@@ -353,12 +314,39 @@ pub enum Motion {
         /// The law.
         law: Arc<dyn MotionLaw>,
     },
+    /// Rigid motion about `centre` set from outside, stage by stage: the pose of a body whose
+    /// motion a rigid-body solver computes (SPEC §6). The driver of the step sets `pose`
+    /// ([`crate::Walls::drive`]) before each stage: position and velocity of the stage, and
+    /// the acceleration of the last evaluated stage for the pressure mirror's Neumann
+    /// condition (explicit coupling). It is the solid's state, not a function of time.
+    Driven {
+        /// Reference point c (m): the body's centre of mass at t = 0.
+        centre: Point2<f64>,
+        /// Kinematics relative to the pose at t = 0.
+        pose: RigidKinematics,
+    },
 }
 
 impl Motion {
     /// Whether the geometry moves (ghosts re-placed at every stage).
     pub fn moves_geometry(&self) -> bool {
-        matches!(self, Motion::Prescribed { .. })
+        matches!(self, Motion::Prescribed { .. } | Motion::Driven { .. })
+    }
+
+    /// Reference point of a moving solid (the origin for fixed and sliding ones).
+    pub fn centre(&self) -> Point2<f64> {
+        match self {
+            Motion::Prescribed { centre, .. } | Motion::Driven { centre, .. } => *centre,
+            Motion::Fixed | Motion::Sliding { .. } => Point2::origin(),
+        }
+    }
+
+    /// A driven solid at rest at its pose of t = 0, about `centre`.
+    pub fn driven(centre: Point2<f64>) -> Self {
+        Motion::Driven {
+            centre,
+            pose: RigidKinematics::default(),
+        }
     }
 
     /// Placement and kinematics at time t (identity and zeros when fixed or sliding).
@@ -373,6 +361,7 @@ impl Motion {
                 let k = law.at(t);
                 (k.frame(*centre), k, *centre)
             }
+            Motion::Driven { centre, pose } => (pose.frame(*centre), *pose, *centre),
         }
     }
 
@@ -388,7 +377,7 @@ impl Motion {
         match self {
             Motion::Fixed => (Vector2::zeros(), Vector2::zeros()),
             Motion::Sliding { velocity } => (*velocity, Vector2::zeros()),
-            Motion::Prescribed { .. } => {
+            Motion::Prescribed { .. } | Motion::Driven { .. } => {
                 (kin.velocity_at(centre, r), kin.acceleration_at(centre, r))
             }
         }

@@ -160,10 +160,7 @@ impl Walls {
             x, y, mirror_x, mirror_y, boundary_x, boundary_y, normal_x, normal_y, depth, rule
         );
         let gamma_solid = keep.iter().map(|&k| gamma_full[k]).collect();
-        let centre = match &motion {
-            Motion::Prescribed { centre, .. } => *centre,
-            _ => Point2::origin(),
-        };
+        let centre = motion.centre();
         let radius = (0..ghosts.len())
             .map(|k| {
                 (Point2::new(ghosts.mirror_x[k], ghosts.mirror_y[k]) - centre)
@@ -222,6 +219,21 @@ impl Walls {
     /// The particle spacing Δx of the ghost lattices (m).
     pub fn dx(&self) -> f64 {
         self.dx
+    }
+
+    /// Sets the pose of driven solid `b` ([`Motion::Driven`]): its ghosts are placed there by
+    /// the next [`GhostBoundary::place`], whatever the time asked.
+    pub fn drive(&mut self, b: usize, pose: RigidKinematics) -> Result<(), BoundaryError> {
+        let s = &mut self.solids[b];
+        match &mut s.motion {
+            Motion::Driven { pose: p, .. } => {
+                *p = pose;
+                Ok(())
+            }
+            _ => Err(BoundaryError::NotDriven {
+                solid: s.name.clone(),
+            }),
+        }
     }
 
     /// The placement body frame → fluid frame of solid `b` at time `t`.
@@ -406,11 +418,18 @@ impl GhostBoundary for Walls {
     fn max_speed(&self, t: f64, dt: f64) -> f64 {
         let mut v: f64 = 0.0;
         for s in &self.solids {
-            if let Motion::Prescribed { law, .. } = &s.motion {
-                for tt in [t, t + 0.5 * dt, t + dt] {
-                    let k = law.at(tt);
-                    v = v.max(k.velocity.norm() + k.omega.abs() * s.radius);
+            match &s.motion {
+                Motion::Prescribed { law, .. } => {
+                    for tt in [t, t + 0.5 * dt, t + dt] {
+                        let k = law.at(tt);
+                        v = v.max(k.velocity.norm() + k.omega.abs() * s.radius);
+                    }
                 }
+                // The pose of the step's start: the body's speed changes little over a step.
+                Motion::Driven { pose, .. } => {
+                    v = v.max(pose.velocity.norm() + pose.omega.abs() * s.radius);
+                }
+                Motion::Fixed | Motion::Sliding { .. } => {}
             }
         }
         // Sampled at three instants: a margin for the variation within the step.

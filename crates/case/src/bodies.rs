@@ -6,7 +6,7 @@
 use crate::error::{CaseError, invalid};
 use crate::schema::{BodyMotionSpec, BodySpec, LockSpec, MassSpec, Shape};
 use crate::solids::{TimeFormula, case_dir, read_pairs};
-use marea_boundary::{DrivenLaw, Motion};
+use marea_boundary::Motion;
 use marea_rigid::{
     BodyState, ExternalLoad, InternalMass, Locks, MassProperties, Motion as BodyMotion, RigidBody,
     SinusoidalRail, Spring,
@@ -24,10 +24,9 @@ pub struct SceneBody {
     pub solid: usize,
     /// The body.
     pub body: Arc<RigidBody>,
-    /// State at t = 0.
+    /// State at t = 0 (its solid is [`Motion::Driven`] about G at t = 0: the runner sets its
+    /// pose stage by stage).
     pub start: BodyState,
-    /// The law the solid follows; the runner sets it stage by stage.
-    pub law: Arc<DrivenLaw>,
 }
 
 /// External load from three formulas of t.
@@ -113,7 +112,7 @@ pub(crate) fn build_body(
     spec: &BodySpec,
     shape: &Shape,
     known: &BTreeMap<String, f64>,
-) -> Result<(RigidBody, BodyState, Motion, Arc<DrivenLaw>), CaseError> {
+) -> Result<(RigidBody, BodyState, Motion), CaseError> {
     let mfield = format!("{field}.body.mass");
     let mass = match &spec.mass {
         MassSpec::Density(rho) => {
@@ -231,10 +230,6 @@ pub(crate) fn build_body(
         omega: spec.omega,
     };
     let start = body.project(0.0, &start);
-    let law = Arc::new(DrivenLaw::new());
-    let motion = Motion::Prescribed {
-        centre: Point2::new(c[0], c[1]),
-        law: law.clone(),
-    };
-    Ok((body, start, motion, law))
+    let motion = Motion::driven(Point2::new(c[0], c[1]));
+    Ok((body, start, motion))
 }

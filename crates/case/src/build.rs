@@ -427,13 +427,12 @@ impl Prepared {
             w.set_contact(case.numerics.wall_contact);
             let origin = nalgebra::Point2::new(self.lattice_origin[0], self.lattice_origin[1]);
             for (k, s) in self.solids.into_iter().enumerate() {
-                if let Some((body, start, law)) = s.body.clone() {
+                if let Some((body, start)) = s.body.clone() {
                     bodies.push(crate::SceneBody {
                         name: s.name.clone(),
                         solid: k,
                         body,
                         start,
-                        law,
                     });
                 }
                 let slip = match case.solids[k].condition {

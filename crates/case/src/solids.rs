@@ -20,12 +20,8 @@ pub(crate) struct BuiltSolid {
     pub reference: Point2<f64>,
     /// Largest surface speed over the first period / ramp (m/s), for U_max.
     pub speed: f64,
-    /// The rigid body driving the solid, its state at t = 0 and its law.
-    pub body: Option<(
-        Arc<marea_rigid::RigidBody>,
-        marea_rigid::BodyState,
-        Arc<marea_boundary::DrivenLaw>,
-    )>,
+    /// The rigid body driving the solid and its state at t = 0.
+    pub body: Option<(Arc<marea_rigid::RigidBody>, marea_rigid::BodyState)>,
 }
 
 fn pt(v: (f64, f64)) -> Point2<f64> {
@@ -715,13 +711,13 @@ impl Case {
                         "remove `reference` from the body's solid",
                     ));
                 }
-                let (b, start, m, law) = crate::bodies::build_body(o, &field, spec, shape, known)?;
+                let (b, start, m) = crate::bodies::build_body(o, &field, spec, shape, known)?;
                 reference = Point2::new(start.position[0], start.position[1]);
                 let radius = (hi - lo).norm();
                 speed = speed
                     .max(start.velocity[0].hypot(start.velocity[1]) + start.omega.abs() * radius);
                 motion = m;
-                driven = Some((Arc::new(b), start, law));
+                driven = Some((Arc::new(b), start));
             }
             // Periodic directions: a solid crossing the interval's ends must extend one
             // support beyond both (see marea_boundary::walls).

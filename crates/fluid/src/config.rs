@@ -12,6 +12,16 @@ pub enum Integrator {
     Rk4,
 }
 
+impl Integrator {
+    /// Its Butcher tableau, the one description of the step's stages that the fluid, the
+    /// bodies and the energy integrals share.
+    pub fn tableau(&self) -> marea_time::Tableau {
+        match self {
+            Integrator::Rk4 => marea_time::RK4,
+        }
+    }
+}
+
 /// When the renormalised density gradient ⟨∇ρ⟩^L of the δ-term (SPEC §3) is computed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum DensityGradient {

@@ -141,13 +141,9 @@ impl<'a> StageView<'a> {
     }
 }
 
-/// What a [`GhostBoundary`] reports from a step's stages (e.g. a body whose dynamics became
-/// non-finite): the step stops and [`crate::Fluid::step_with`] returns it as
-/// [`crate::FluidError::Boundary`], the fluid keeping its state from the step's start.
-pub type BoundaryError = Box<dyn std::error::Error + Send + Sync>;
-
 /// The solids of a scene, as the fluid stepper needs them (the boundary crate implements it;
-/// the runner passes it to [`crate::Fluid::step_with`]). The ghosts and their order are fixed
+/// the runner passes it to [`crate::Fluid::step_with`] or to the stage-level calls of a
+/// coupled step, [`crate::Fluid::begin_step`] and after). The ghosts and their order are fixed
 /// for the run; indices `k` run over all ghosts of all solids.
 pub trait GhostBoundary: Sync {
     /// Number of ghosts (all solids).
@@ -173,23 +169,6 @@ pub trait GhostBoundary: Sync {
     fn fields(&mut self, view: &StageView<'_>, ghosts: &mut [GhostParticle]);
     /// Reference point r_G of solid `b` at time `t` for the torque (m).
     fn torque_centre(&self, b: usize, t: f64) -> [f64; 2];
-    /// A step of length `dt` (s) starts at time `t` (called before the grid is built and the
-    /// ghosts placed for the step; default: nothing). A coupler of free bodies stores the
-    /// step's start state here.
-    fn begin_step(&mut self, _t: f64, _dt: f64) -> Result<(), BoundaryError> {
-        Ok(())
-    }
-    /// The loads of one stage, for solids whose motion depends on them (default: ignored).
-    /// A coupler advances its bodies here (SPEC §6: the body takes the same stage as the
-    /// fluid) and the next stage's [`GhostBoundary::place`] puts the ghosts at the new pose.
-    fn stage_loads(
-        &mut self,
-        _stage: usize,
-        _t: f64,
-        _loads: &[SolidLoad],
-    ) -> Result<(), BoundaryError> {
-        Ok(())
-    }
     /// Wall contact after a step ending at time `t` (default: none): moves the particles of
     /// `c` found inside a solid back to its surface and removes their velocity into it,
     /// recording each solid's impulse. Returns the number of particles moved.

@@ -1,6 +1,6 @@
 //! The fluid system and its time stepping (RK4 with the adaptive time step of SPEC §3).
 
-use crate::config::{FluidConfig, Integrator};
+use crate::config::FluidConfig;
 use crate::diagnostics::Diagnostics;
 use crate::energy::{EnergyAccount, Powers};
 use crate::ghosts::{GhostBoundary, GhostPairs, GhostParticle, GhostScratch, SolidLoad, StageView};
@@ -9,7 +9,7 @@ use crate::shifting::ShiftGhosts;
 use crate::state::Particles;
 use marea_kernels::{Kernel, with_kernel};
 use marea_neighbours::{CellGrid, GridError, NeighbourList, Periodicity};
-use marea_time::{RK4, Tableau};
+use marea_time::{StageWeights, Staged, Tableau};
 use rayon::prelude::*;
 
 /// Errors of the fluid crate. Messages name the quantity, its value and what to change.
@@ -61,17 +61,6 @@ pub enum FluidError {
         /// Advice.
         fix: &'static str,
     },
-    /// The ghost boundary stopped the step (a body's dynamics failed); the fluid keeps its
-    /// state from the step's start.
-    #[error("solids at step {step}, t = {time:.6e} s: {source}")]
-    Boundary {
-        /// Step that failed (steps completed before it).
-        step: u64,
-        /// Time at the start of the failed step (s).
-        time: f64,
-        /// What the boundary reported.
-        source: crate::ghosts::BoundaryError,
-    },
     /// A particle left the domain box of the scene.
     #[error(
         "particle {id} left the domain at step {step}, t = {time:.6e} s: at ({x:.6e}, {y:.6e}) m, \
@@ -93,6 +82,19 @@ pub enum FluidError {
         /// Time (s).
         time: f64,
     },
+}
+
+/// A step about to be taken ([`Fluid::plan_step`]): its length, what limited it, and the
+/// speed that sets the neighbour lists' skin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepPlan {
+    /// Time step (s).
+    pub dt: f64,
+    /// Which limit set it: 0 acoustic, 1 viscous, 2 body force, 3 the caller's cap.
+    pub limit: usize,
+    /// Start time (s).
+    pub t0: f64,
+    u_max: f64,
 }
 
 /// What one step did.
@@ -160,6 +162,8 @@ pub struct Fluid {
     time: f64,
     steps: u64,
     a_max: f64,
+    /// Length of the step in progress (s), set by `prepare`.
+    step_dt: f64,
     domain: Option<([f64; 2], [f64; 2])>,
     /// Ghost particles of the solids, when a boundary is passed to [`Fluid::step_with`].
     gs: GhostScratch,
@@ -247,6 +251,7 @@ impl Fluid {
             time: 0.0,
             steps: 0,
             a_max: 0.0,
+            step_dt: 0.0,
             domain: None,
             gs: GhostScratch::default(),
             energy: None,
@@ -375,6 +380,7 @@ impl Fluid {
         u_max: f64,
         boundary: Option<&mut (dyn GhostBoundary + 'b)>,
     ) -> Result<(), FluidError> {
+        self.step_dt = dt;
         // Skin: two particles approach each other by at most 2 (u_max dt + a_max dt²/2) within
         // the step; take a margin of 1.5 on it. A ghost (or mirror node) and a particle approach
         // by at most (u_max + u_ghost) dt + a_max dt²/2.
@@ -542,7 +548,7 @@ impl Fluid {
                 energy,
                 gradient,
             );
-            self.stage_powers(stage, &[]);
+            self.stage_powers(&[]);
             return Ok(());
         };
         let gs = &mut self.gs;
@@ -585,25 +591,18 @@ impl Fluid {
             &mut gs.partial_loads,
             &mut gs.stage_loads,
         );
-        gs.accumulate_loads(RK4.b(stage), stage == 0);
-        b.stage_loads(stage, t_stage, &gs.stage_loads)
-            .map_err(|source| FluidError::Boundary {
-                step: self.steps,
-                time: self.time,
-                source,
-            })?;
         if energy {
             let loads = std::mem::take(&mut self.gs.stage_loads);
-            self.stage_powers(stage, &loads);
+            self.stage_powers(&loads);
             self.gs.stage_loads = loads;
         }
         Ok(())
     }
 
     /// With an energy account: the powers of the evaluation just made (fluid sums of
-    /// `self.rates.power`, ghost powers of `loads`), accumulated into the step's with the RK4
-    /// weights.
-    fn stage_powers(&mut self, stage: usize, loads: &[SolidLoad]) {
+    /// `self.rates.power`, ghost powers of `loads`), which [`Fluid::advance_stage`] adds to
+    /// the step's with the tableau's weights.
+    fn stage_powers(&mut self, loads: &[SolidLoad]) {
         let Some(e) = self.energy.as_deref_mut() else {
             return;
         };
@@ -618,10 +617,6 @@ impl Fluid {
             p.ghost_pressure += l.power_pressure;
             p.ghost_viscous += l.power_viscous;
         }
-        if stage == 0 {
-            e.step = Powers::default();
-        }
-        e.step.add_scaled(&p, RK4.b(stage));
         e.account.stage_powers = p;
     }
 
@@ -701,15 +696,40 @@ impl Fluid {
     }
 
     /// As [`Fluid::step`], with the ghosts of `boundary` as neighbours at every stage (SPEC
-    /// §4): the boundary places its ghosts, then at each Runge–Kutta stage fills their fields
-    /// from the fluid stage; the fluid includes them in its sums and reports each solid's
-    /// load ([`Fluid::solid_loads`], averaged over the stages with the RK4 weights, so that
-    /// load × dt is the impulse exchanged in the step).
+    /// §4): the boundary places its ghosts, then at each stage fills their fields from the
+    /// fluid stage; the fluid includes them in its sums and reports each solid's load
+    /// ([`Fluid::solid_loads`], averaged over the stages with the tableau's weights, so that
+    /// load × dt is the impulse exchanged in the step). Solids whose pose depends on those
+    /// loads (bodies) are stepped by a driver of the stage loop instead (the runner's
+    /// coupler), with [`Fluid::plan_step`], [`Fluid::begin_step`], the fluid's [`Staged`]
+    /// stages ([`Fluid::evaluate_stage`], [`Fluid::advance_stage`]) and [`Fluid::end_step`].
     pub fn step_with<'b>(
         &mut self,
         dt_cap: f64,
         mut boundary: Option<&mut (dyn GhostBoundary + 'b)>,
     ) -> Result<StepReport, FluidError> {
+        let plan = self.plan_step(dt_cap)?;
+        self.begin_step(&plan, boundary.as_deref_mut())?;
+        let tableau = self.tableau();
+        tableau.run(
+            plan.t0,
+            plan.dt,
+            &mut FluidStages {
+                fluid: self,
+                boundary: boundary.as_deref_mut(),
+            },
+        )?;
+        self.end_step(&plan, boundary)
+    }
+
+    /// The tableau of the configured integrator.
+    pub fn tableau(&self) -> Tableau {
+        self.cfg.integrator.tableau()
+    }
+
+    /// The next step: `min(Δt_SPEC, dt_cap)` (s), or `dt_cap / 2` when `dt_cap` lies between
+    /// Δt_SPEC and 1.5 Δt_SPEC (see [`Fluid::step`]).
+    pub fn plan_step(&self, dt_cap: f64) -> Result<StepPlan, FluidError> {
         let u_max = self.max_speed();
         let (mut dt, mut limit) = self.time_step_for(u_max);
         if dt_cap < dt {
@@ -720,18 +740,79 @@ impl Fluid {
             limit = 3;
         }
         check_param("dt", dt, dt > 0.0, "the time step must be positive")?;
-        if let Some(b) = boundary.as_deref_mut() {
-            b.begin_step(self.time, dt)
-                .map_err(|source| FluidError::Boundary {
-                    step: self.steps,
-                    time: self.time,
-                    source,
-                })?;
+        Ok(StepPlan {
+            dt,
+            limit,
+            t0: self.time,
+            u_max,
+        })
+    }
+
+    /// Starts the step `plan`: cell grid, neighbour lists and, with a boundary, the ghosts
+    /// placed at the solids' current pose (a driver sets a body's pose at the step's start
+    /// before this). The stages follow ([`Staged`] through [`Fluid::evaluate_stage`] and
+    /// [`Fluid::advance_stage`], in the order of [`Fluid::tableau`]), then
+    /// [`Fluid::end_step`].
+    pub fn begin_step<'b>(
+        &mut self,
+        plan: &StepPlan,
+        boundary: Option<&mut (dyn GhostBoundary + 'b)>,
+    ) -> Result<(), FluidError> {
+        self.prepare(plan.dt, plan.u_max, boundary)
+    }
+
+    /// Evaluates the right-hand side of stage `k` at time `t` (s): on the state of the step's
+    /// start for k = 0, else on the stage state left by [`Fluid::advance_stage`]. With a
+    /// boundary, moving solids are first placed at their pose for this stage; the solids'
+    /// loads of the stage are then in [`Fluid::stage_loads`].
+    pub fn evaluate_stage<'b>(
+        &mut self,
+        k: usize,
+        t: f64,
+        boundary: Option<&mut (dyn GhostBoundary + 'b)>,
+    ) -> Result<(), FluidError> {
+        self.eval(k > 0, boundary, k, t)
+    }
+
+    /// The solids' loads of the stage last evaluated (one per solid; empty without a
+    /// boundary).
+    pub fn stage_loads(&self) -> &[SolidLoad] {
+        if self.gs.active {
+            &self.gs.stage_loads
+        } else {
+            &[]
         }
-        self.prepare(dt, u_max, boundary.as_deref_mut())?;
-        match self.cfg.integrator {
-            Integrator::Rk4 => self.runge_kutta(&RK4, dt, boundary.as_deref_mut())?,
+    }
+
+    /// Uses the rates of the stage just evaluated with the weights `w` of the tableau: adds
+    /// them to the step's sum and moves the stage state (SPEC §3; the position rate is the
+    /// stage's velocity); accumulates the solids' loads and the energy powers with the same
+    /// weights.
+    pub fn advance_stage(&mut self, w: StageWeights) {
+        let dt = self.step_dt;
+        self.stage_update(w.k == 0, w.b * dt, w.next.map(|n| n.a * dt));
+        if self.gs.active {
+            self.gs.accumulate_loads(w.b, w.k == 0);
         }
+        if let Some(e) = self.energy.as_deref_mut() {
+            if w.k == 0 {
+                e.step = Powers::default();
+            }
+            let p = e.account.stage_powers;
+            e.step.add_scaled(&p, w.b);
+        }
+    }
+
+    /// Ends the step `plan` after its last stage: checks the new state and makes it current
+    /// (on failure the state of the step's start stays), then the energy integrals, shifting,
+    /// the boundary's wall contact, damping zones and periodic wrapping.
+    pub fn end_step<'b>(
+        &mut self,
+        plan: &StepPlan,
+        boundary: Option<&mut (dyn GhostBoundary + 'b)>,
+    ) -> Result<StepReport, FluidError> {
+        let dt = plan.dt;
+        self.commit()?;
         self.integrate_powers(dt);
         // Shifting uses the step's neighbour list, whose periodic images belong to the
         // unwrapped positions: wrap only afterwards. It comes before the wall contact, which
@@ -753,27 +834,9 @@ impl Fluid {
         self.check_domain(&self.p.x, &self.p.y, self.p.len())?;
         Ok(StepReport {
             dt,
-            limit,
+            limit: plan.limit,
             time: self.time,
         })
-    }
-
-    /// The stages of `tableau` ([`marea_time::Tableau`]; classical RK4: k1 = f(y0);
-    /// y1 = y0 + dt/2 k1; k2 = f(y1); y2 = y0 + dt/2 k2; k3 = f(y2); y3 = y0 + dt k3;
-    /// k4 = f(y3); y = y0 + dt/6 (k1 + 2k2 + 2k3 + k4)).
-    fn runge_kutta<'b, const S: usize>(
-        &mut self,
-        tableau: &Tableau<S>,
-        dt: f64,
-        mut boundary: Option<&mut (dyn GhostBoundary + 'b)>,
-    ) -> Result<(), FluidError> {
-        for k in 0..S {
-            let t = self.time + tableau.c(k) * dt;
-            self.eval(k > 0, boundary.as_deref_mut(), k, t)?;
-            let next = (!tableau.is_last(k)).then(|| tableau.a(k + 1) * dt);
-            self.stage_update(k == 0, tableau.b(k) * dt, next);
-        }
-        self.commit()
     }
 
     /// acc (+)= w · rates(stage); stage = y0 + a · rates(stage) when `a` is given.
@@ -1133,6 +1196,27 @@ impl ShiftPass<'_> {
                 *a = d[0];
                 *b = d[1];
             });
+    }
+}
+
+/// The fluid alone (with solids whose pose does not depend on it) as a participant of the
+/// stage loop of [`Tableau::run`].
+struct FluidStages<'f, 'b> {
+    fluid: &'f mut Fluid,
+    boundary: Option<&'f mut (dyn GhostBoundary + 'b)>,
+}
+
+impl Staged for FluidStages<'_, '_> {
+    type Error = FluidError;
+
+    fn evaluate(&mut self, k: usize, t: f64) -> Result<(), FluidError> {
+        self.fluid
+            .evaluate_stage(k, t, self.boundary.as_deref_mut())
+    }
+
+    fn advance(&mut self, w: StageWeights) -> Result<(), FluidError> {
+        self.fluid.advance_stage(w);
+        Ok(())
     }
 }
 

@@ -1,17 +1,21 @@
 //! Explicit fluid–body coupling (SPEC §6; thesis §4.4): the solids of a scene ([`Walls`]) with
 //! some of them driven by rigid bodies ([`marea_rigid::RigidBody`]).
 //!
-//! [`Coupled`] is the [`GhostBoundary`] the fluid steps with. It delegates the ghosts to the
-//! walls and, for each body, advances the body inside every Runge–Kutta stage:
+//! [`Coupled::step`] is the driver of a coupled step: one stage loop ([`Tableau::run`] with
+//! the fluid's tableau) in which, at every stage k,
 //!
-//! 1. [`GhostBoundary::begin_step`]: the body's stepper starts from its state at t0; the
-//!    body's solid is placed at that state (its [`DrivenLaw`]);
-//! 2. after each stage's right-hand side, [`GhostBoundary::stage_loads`] hands the body the
-//!    load its ghosts received from the fluid at that stage (the exact opposite of what they
-//!    did to the fluid, SPEC §5), about its centre of mass G; the body takes the same RK4 stage
-//!    as the fluid and its solid is moved to the next stage's pose, with the acceleration of
-//!    the stage just evaluated for the pressure mirror (explicit coupling);
-//! 3. after stage 4 the body holds its state at t0 + dt.
+//! 1. the fluid evaluates its right-hand side with the ghosts of every solid placed at the
+//!    stage's pose ([`Fluid::evaluate_stage`]);
+//! 2. each body receives the load its ghosts took from the fluid at that stage (the exact
+//!    opposite of what they did to the fluid, SPEC §5), about its centre of mass G, and
+//!    evaluates its own rates ([`BodyStepper::evaluate`]);
+//! 3. fluid and bodies advance with the same weights ([`Fluid::advance_stage`],
+//!    [`BodyStepper::advance`]) and each body's solid is given the next stage's pose
+//!    ([`Walls::drive`]), with the acceleration of the stage just evaluated for the pressure
+//!    mirror (explicit coupling).
+//!
+//! After the last stage the fluid checks and commits its state ([`Fluid::end_step`]); if any
+//! part fails, fluid and bodies keep the state of the step's start.
 //!
 //! The wall contact's impulses on a body (when `numerics.wall_contact` is on) are applied to
 //! it as velocity jumps after the step, so fluid + body momentum stays conserved.
@@ -30,10 +34,12 @@
 //! the weight at δ = 25 g Δt², far below Δx. The contact's work is reported apart
 //! ([`CoupledBody::contact_work`]).
 
-use marea_boundary::{DrivenLaw, Motion, RigidKinematics, Walls};
-use marea_fluid::{BoundaryError, Contact, GhostBoundary, GhostParticle, SolidLoad, StageView};
-use marea_rigid::{BodyState, Powers, RigidBody, RigidError, Rk4Stepper};
-use marea_time::RK4;
+use marea_boundary::{Motion, RigidKinematics, Walls};
+use marea_fluid::{
+    Contact, Fluid, FluidError, GhostBoundary, GhostParticle, SolidLoad, StageView, StepReport,
+};
+use marea_rigid::{BodyState, BodyStepper, Powers, RigidBody, RigidError};
+use marea_time::{StageWeights, Staged, Tableau};
 use nalgebra::{Point2, Vector2};
 use std::sync::Arc;
 
@@ -50,65 +56,53 @@ pub struct CoupledBody {
     pub state: BodyState,
     /// G and θ at t = 0: the solid's geometry is given at this pose.
     pub start: BodyState,
-    stepper: Rk4Stepper,
-    law: Arc<DrivenLaw>,
-    /// Work done on the body since the start, by kind (J/m), RK4-weighted.
+    stepper: BodyStepper,
+    /// Work done on the body since the start, by kind (J/m), weighted as the step's stages.
     pub work: Powers,
     /// Impulses of the wall contact received since the start, `[Jx, Jy, J_torque]`.
     pub contact_impulse: [f64; 3],
     /// Surface samples in the body frame (the fluid frame at t = 0), for the body contact.
     samples: Vec<Point2<f64>>,
-    /// Work of the body-contact forces on the body since the start (J/m), RK4-weighted
+    /// Work of the body-contact forces on the body since the start (J/m), stage-weighted
     /// (`work.fluid` holds the fluid's work only).
     pub contact_work: f64,
     /// Largest overlap δ = Δx − distance to another solid seen at a stage (m); above Δx the
     /// body entered the other solid.
     pub max_penetration: f64,
     step_contact_work: f64,
+    /// Power of the body-contact forces at the stage last evaluated (W/m).
+    stage_contact_power: f64,
     /// Kinetic-energy changes of the body made by the wall contact's impulses, summed (J/m):
     /// the velocity jumps are not a work of a force over time, so they are counted apart.
     pub wall_contact_energy: f64,
 }
 
 impl CoupledBody {
-    /// The motion to give the body's solid when adding it to the walls (reference point and
-    /// torque centre: G at t = 0), and the law that drives it.
-    pub fn solid_motion(start: &BodyState) -> (Motion, Arc<DrivenLaw>) {
-        let law = Arc::new(DrivenLaw::new());
-        let motion = Motion::Prescribed {
-            centre: Point2::new(start.position[0], start.position[1]),
-            law: law.clone(),
-        };
-        (motion, law)
+    /// The motion to give the body's solid when adding it to the walls: driven by the body
+    /// ([`Motion::Driven`]), about G at t = 0 (reference point and torque centre).
+    pub fn solid_motion(start: &BodyState) -> Motion {
+        Motion::driven(Point2::new(start.position[0], start.position[1]))
     }
 
-    /// A coupled body on solid `solid` of the walls, driven by `law` (from
+    /// A coupled body on solid `solid` of the walls (added with
     /// [`CoupledBody::solid_motion`]), starting in `state`.
-    pub fn new(
-        name: &str,
-        solid: usize,
-        body: Arc<RigidBody>,
-        state: BodyState,
-        law: Arc<DrivenLaw>,
-    ) -> Self {
-        let b = Self {
+    pub fn new(name: &str, solid: usize, body: Arc<RigidBody>, state: BodyState) -> Self {
+        Self {
             name: name.to_string(),
             solid,
             body,
             start: state,
             state,
-            stepper: Rk4Stepper::new(),
-            law,
+            stepper: BodyStepper::default(),
             work: Powers::default(),
             contact_impulse: [0.0; 3],
             samples: Vec::new(),
             contact_work: 0.0,
             max_penetration: 0.0,
             step_contact_work: 0.0,
+            stage_contact_power: 0.0,
             wall_contact_energy: 0.0,
-        };
-        b.drive(&state, [0.0; 3]);
-        b
+        }
     }
 
     /// The body's energy balance at time `t` under `gravity`: `(ΔE, W_contact, W_other)` —
@@ -127,8 +121,8 @@ impl CoupledBody {
     }
 
     /// Places the solid at `s` with acceleration `a` (the kinematics relative to the start).
-    fn drive(&self, s: &BodyState, a: [f64; 3]) {
-        self.law.set(RigidKinematics {
+    fn drive(&self, walls: &mut Walls, s: &BodyState, a: [f64; 3]) {
+        let pose = RigidKinematics {
             displacement: Vector2::new(
                 s.position[0] - self.start.position[0],
                 s.position[1] - self.start.position[1],
@@ -138,7 +132,43 @@ impl CoupledBody {
             omega: s.omega,
             acceleration: Vector2::new(a[0], a[1]),
             alpha: a[2],
-        });
+        };
+        walls
+            .drive(self.solid, pose)
+            .expect("Coupled::new checked that every body's solid is driven");
+    }
+}
+
+/// A body's state and accounts at a step's start (see [`Coupled::step`]).
+#[derive(Clone, Copy, Debug)]
+struct Saved {
+    state: BodyState,
+    work: Powers,
+    contact_impulse: [f64; 3],
+    contact_work: f64,
+    max_penetration: f64,
+    wall_contact_energy: f64,
+}
+
+impl Saved {
+    fn of(b: &CoupledBody) -> Self {
+        Self {
+            state: b.state,
+            work: b.work,
+            contact_impulse: b.contact_impulse,
+            contact_work: b.contact_work,
+            max_penetration: b.max_penetration,
+            wall_contact_energy: b.wall_contact_energy,
+        }
+    }
+
+    fn restore(&self, b: &mut CoupledBody) {
+        b.state = self.state;
+        b.work = self.work;
+        b.contact_impulse = self.contact_impulse;
+        b.contact_work = self.contact_work;
+        b.max_penetration = self.max_penetration;
+        b.wall_contact_energy = self.wall_contact_energy;
     }
 }
 
@@ -154,9 +184,8 @@ pub struct Coupled {
     /// The bodies.
     pub bodies: Vec<CoupledBody>,
     gravity: [f64; 2],
-    /// Whether a step is in progress (between `begin_step` and the last stage): a single
-    /// right-hand-side evaluation outside a step does not move the bodies.
-    in_step: bool,
+    /// Every body's accounts at the step's start, restored if the step fails.
+    saved: Vec<Saved>,
     /// The step in progress (s), for the contact stiffness.
     dt: f64,
     /// Scratch of the body contact (reused every stage): loads per body, frames per solid,
@@ -171,7 +200,7 @@ pub struct Coupled {
 }
 
 /// A body's dynamics failed during a step (its state became non-finite, or its stepper was
-/// misused): returned by the coupler's stage callbacks, so the step stops there.
+/// misused): the step stops at that stage.
 #[derive(Debug, thiserror::Error)]
 #[error("body `{name}`: {error}")]
 pub struct BodyError {
@@ -181,13 +210,32 @@ pub struct BodyError {
     pub error: RigidError,
 }
 
+/// Why a coupled step failed; fluid and bodies keep the state of the step's start.
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    /// The fluid's part.
+    #[error(transparent)]
+    Fluid(#[from] FluidError),
+    /// A body's part.
+    #[error(transparent)]
+    Body(#[from] BodyError),
+}
+
 impl Coupled {
-    /// Walls and bodies under `gravity` (m/s²).
-    pub fn new(walls: Walls, mut bodies: Vec<CoupledBody>, gravity: [f64; 2]) -> Self {
+    /// Walls and bodies under `gravity` (m/s²). Each body's solid must have been added to
+    /// the walls with [`CoupledBody::solid_motion`]; it is placed at the body's state.
+    pub fn new(
+        mut walls: Walls,
+        mut bodies: Vec<CoupledBody>,
+        gravity: [f64; 2],
+    ) -> Result<Self, marea_boundary::BoundaryError> {
         for b in &mut bodies {
             b.samples = walls.surface_samples(b.solid);
+            // Fails (with the solid's name) unless the solid is driven.
+            walls.drive(b.solid, RigidKinematics::default())?;
+            b.drive(&mut walls, &b.state, [0.0; 3]);
         }
-        Self {
+        Ok(Self {
             walls,
             dt: 0.0,
             contact: Vec::new(),
@@ -197,8 +245,8 @@ impl Coupled {
             states: Vec::new(),
             bodies,
             gravity,
-            in_step: false,
-        }
+            saved: Vec::new(),
+        })
     }
 
     /// The body-contact loads `(fx, fy, torque about G)` on every body at stage time `t`
@@ -289,17 +337,161 @@ impl Coupled {
     }
 }
 
-impl GhostBoundary for Coupled {
+impl Coupled {
+    /// One coupled step of `min(Δt_SPEC, dt_cap)` (s) (see [`Fluid::step`] for the cap): the
+    /// stage loop of the fluid's tableau with every body taking the same stages (module
+    /// documentation). On error fluid and bodies keep the state of the step's start.
+    pub fn step(&mut self, fluid: &mut Fluid, dt_cap: f64) -> Result<StepReport, StepError> {
+        self.saved.clear();
+        self.saved.extend(self.bodies.iter().map(Saved::of));
+        let t0 = fluid.time();
+        let out = self.try_step(fluid, dt_cap);
+        // (A failure after the fluid committed — a shifted particle leaving the domain —
+        // leaves the new state, which the bodies then share.)
+        if out.is_err() && fluid.time() == t0 {
+            for (b, s) in self.bodies.iter_mut().zip(&self.saved) {
+                s.restore(b);
+                b.drive(&mut self.walls, &s.state, b.stepper.stage_acceleration());
+            }
+        }
+        out
+    }
+
+    fn try_step(&mut self, fluid: &mut Fluid, dt_cap: f64) -> Result<StepReport, StepError> {
+        let plan = fluid.plan_step(dt_cap)?;
+        let tableau = fluid.tableau();
+        self.begin_bodies(&tableau, plan.t0, plan.dt)?;
+        fluid.begin_step(&plan, Some(&mut Solids(self)))?;
+        tableau.run(
+            plan.t0,
+            plan.dt,
+            &mut CoupledStages {
+                fluid: &mut *fluid,
+                solids: &mut *self,
+            },
+        )?;
+        for cb in &mut self.bodies {
+            cb.state = cb.stepper.state();
+            let w = cb.stepper.work();
+            // The stepper counted the contact's work as the fluid's.
+            cb.work.fluid += w.fluid - cb.step_contact_work;
+            cb.work.external += w.external;
+            cb.work.damping += w.damping;
+            cb.work.actuator += w.actuator;
+            cb.work.constraint += w.constraint;
+        }
+        Ok(fluid.end_step(&plan, Some(&mut Solids(self)))?)
+    }
+
+    /// One right-hand-side evaluation of `fluid` with the ghosts of every solid at its
+    /// current pose (the state is not advanced, the bodies do not move): for the loads,
+    /// probes and frame of the initial state.
+    pub fn evaluate(&mut self, fluid: &mut Fluid) -> Result<(), FluidError> {
+        fluid.evaluate_rates_with(Some(&mut Solids(self)))?;
+        Ok(())
+    }
+
+    /// The bodies' steppers start a step of `dt` from `t0` with the fluid's `tableau`; each
+    /// body's solid is placed at the body's state.
+    fn begin_bodies(&mut self, tableau: &Tableau, t0: f64, dt: f64) -> Result<(), BodyError> {
+        self.dt = dt;
+        let g = self.gravity;
+        for cb in &mut self.bodies {
+            cb.step_contact_work = 0.0;
+            if cb.stepper.tableau() != tableau {
+                cb.stepper = BodyStepper::new(*tableau);
+            }
+            cb.stepper
+                .begin(&cb.body, t0, dt, &cb.state, g)
+                .map_err(|error| BodyError {
+                    name: cb.name.clone(),
+                    error,
+                })?;
+            let s = cb.stepper.state();
+            cb.drive(&mut self.walls, &s, cb.stepper.stage_acceleration());
+        }
+        Ok(())
+    }
+
+    /// Stage `k` at time `t` of every body: the fluid's `loads` on its solid plus the body
+    /// contact, then the body's rates.
+    fn evaluate_bodies(&mut self, k: usize, t: f64, loads: &[SolidLoad]) -> Result<(), BodyError> {
+        self.contact_loads(t);
+        for (cb, &c) in self.bodies.iter_mut().zip(&self.contact) {
+            let l = loads.get(cb.solid).copied().unwrap_or_default();
+            let f = l.force();
+            // The walls' torque centre of a body's solid is G (its reference point).
+            let load = [f[0] + c[0], f[1] + c[1], l.torque() + c[2]];
+            let s = cb.stepper.state();
+            cb.stage_contact_power = c[0] * s.velocity[0] + c[1] * s.velocity[1] + c[2] * s.omega;
+            cb.stepper
+                .evaluate(&cb.body, k, load)
+                .map_err(|error| BodyError {
+                    name: cb.name.clone(),
+                    error,
+                })?;
+        }
+        Ok(())
+    }
+
+    /// Every body advances with the stage's weights `w` and its solid takes the next stage's
+    /// pose.
+    fn advance_bodies(&mut self, w: StageWeights) -> Result<(), BodyError> {
+        let dt = self.dt;
+        for cb in &mut self.bodies {
+            cb.contact_work += w.b * dt * cb.stage_contact_power;
+            cb.step_contact_work += w.b * dt * cb.stage_contact_power;
+            let next = cb.stepper.advance(&cb.body, w).map_err(|error| BodyError {
+                name: cb.name.clone(),
+                error,
+            })?;
+            cb.drive(&mut self.walls, &next, cb.stepper.stage_acceleration());
+        }
+        Ok(())
+    }
+}
+
+/// The fluid and the bodies as one participant of the stage loop (explicit coupling: the
+/// fluid's stage first, then the bodies' with the fluid's loads of that stage).
+struct CoupledStages<'a> {
+    fluid: &'a mut Fluid,
+    solids: &'a mut Coupled,
+}
+
+impl Staged for CoupledStages<'_> {
+    type Error = StepError;
+
+    fn evaluate(&mut self, k: usize, t: f64) -> Result<(), StepError> {
+        self.fluid
+            .evaluate_stage(k, t, Some(&mut Solids(&mut *self.solids)))?;
+        self.solids
+            .evaluate_bodies(k, t, self.fluid.stage_loads())?;
+        Ok(())
+    }
+
+    fn advance(&mut self, w: StageWeights) -> Result<(), StepError> {
+        self.fluid.advance_stage(w);
+        self.solids.advance_bodies(w)?;
+        Ok(())
+    }
+}
+
+/// The solids of a coupled scene as the fluid sees them: ghosts at the current poses, and the
+/// wall contact, whose impulses also change the bodies' momentum. Private: a body moves only
+/// through [`Coupled::step`].
+struct Solids<'a>(&'a mut Coupled);
+
+impl GhostBoundary for Solids<'_> {
     fn ghost_count(&self) -> usize {
-        self.walls.ghost_count()
+        self.0.walls.ghost_count()
     }
 
     fn solid_count(&self) -> usize {
-        self.walls.solid_count()
+        self.0.walls.solid_count()
     }
 
     fn moving(&self) -> bool {
-        !self.bodies.is_empty() || self.walls.moving()
+        !self.0.bodies.is_empty() || self.0.walls.moving()
     }
 
     fn place(
@@ -309,96 +501,28 @@ impl GhostBoundary for Coupled {
         node_x: &mut [f64],
         node_y: &mut [f64],
     ) {
-        self.walls.place(t, ghosts, node_x, node_y);
+        self.0.walls.place(t, ghosts, node_x, node_y);
     }
 
     fn max_speed(&self, t: f64, dt: f64) -> f64 {
-        self.walls.max_speed(t, dt)
+        self.0.walls.max_speed(t, dt)
     }
 
     fn fields(&mut self, view: &StageView<'_>, ghosts: &mut [GhostParticle]) {
-        self.walls.fields(view, ghosts);
+        self.0.walls.fields(view, ghosts);
     }
 
     fn torque_centre(&self, b: usize, t: f64) -> [f64; 2] {
-        self.walls.torque_centre(b, t)
-    }
-
-    fn begin_step(&mut self, t: f64, dt: f64) -> Result<(), BoundaryError> {
-        self.walls.begin_step(t, dt)?;
-        self.in_step = true;
-        self.dt = dt;
-        let g = self.gravity;
-        for cb in &mut self.bodies {
-            cb.step_contact_work = 0.0;
-            cb.stepper
-                .begin(&cb.body, t, dt, &cb.state, g)
-                .map_err(|error| BodyError {
-                    name: cb.name.clone(),
-                    error,
-                })?;
-            let s = cb.stepper.state();
-            cb.drive(&s, cb.stepper.stage_acceleration());
-        }
-        Ok(())
-    }
-
-    fn stage_loads(
-        &mut self,
-        stage: usize,
-        t: f64,
-        loads: &[SolidLoad],
-    ) -> Result<(), BoundaryError> {
-        self.walls.stage_loads(stage, t, loads)?;
-        if !self.in_step {
-            return Ok(());
-        }
-        let last = RK4.is_last(stage);
-        if last {
-            self.in_step = false;
-        }
-        self.contact_loads(t);
-        let w = RK4.b(stage);
-        let dt = self.dt;
-        for (cb, &c) in self.bodies.iter_mut().zip(&self.contact) {
-            let Some(l) = loads.get(cb.solid) else {
-                continue;
-            };
-            let f = l.force();
-            // The walls' torque centre of a body's solid is G (its reference point).
-            let load = [f[0] + c[0], f[1] + c[1], l.torque() + c[2]];
-            let s = cb.stepper.state();
-            let p_contact = c[0] * s.velocity[0] + c[1] * s.velocity[1] + c[2] * s.omega;
-            cb.contact_work += w * dt * p_contact;
-            cb.step_contact_work += w * dt * p_contact;
-            let next = cb
-                .stepper
-                .stage(&cb.body, stage, load)
-                .map_err(|error| BodyError {
-                    name: cb.name.clone(),
-                    error,
-                })?;
-            cb.drive(&next, cb.stepper.stage_acceleration());
-            if last {
-                cb.state = next;
-                let w = cb.stepper.work();
-                // The stepper counted the contact's work as the fluid's.
-                cb.work.fluid += w.fluid - cb.step_contact_work;
-                cb.work.external += w.external;
-                cb.work.damping += w.damping;
-                cb.work.actuator += w.actuator;
-                cb.work.constraint += w.constraint;
-            }
-        }
-        Ok(())
+        self.0.walls.torque_centre(b, t)
     }
 
     fn contact(&mut self, t: f64, c: &mut Contact<'_>) -> usize {
-        let moved = self.walls.contact(t, c);
+        let this = &mut *self.0;
+        let moved = this.walls.contact(t, c);
         if moved == 0 {
             return 0;
         }
-        for cb in &mut self.bodies {
+        for cb in &mut this.bodies {
             let Some(j) = c.impulse.get(cb.solid).copied() else {
                 continue;
             };
@@ -408,17 +532,17 @@ impl GhostBoundary for Coupled {
             // The impulse (about G) changes the body's momentum: Δv = J/m, Δω = J_θ/I_G; the
             // constraints then remove what a pivot or a lock does not allow.
             let mp = cb.body.mass_properties();
-            let before = cb.body.energy(t, &cb.state, self.gravity).kinetic;
+            let before = cb.body.energy(t, &cb.state, this.gravity).kinetic;
             let mut s = cb.state;
             s.velocity[0] += j[0] / mp.mass();
             s.velocity[1] += j[1] / mp.mass();
             s.omega += j[2] / mp.inertia();
             cb.state = cb.body.project(t, &s);
-            cb.wall_contact_energy += cb.body.energy(t, &cb.state, self.gravity).kinetic - before;
+            cb.wall_contact_energy += cb.body.energy(t, &cb.state, this.gravity).kinetic - before;
             for k in 0..3 {
                 cb.contact_impulse[k] += j[k];
             }
-            cb.drive(&cb.state, cb.stepper.stage_acceleration());
+            cb.drive(&mut this.walls, &cb.state, cb.stepper.stage_acceleration());
         }
         moved
     }

@@ -16,12 +16,13 @@
 pub mod coupling;
 mod plot;
 
+use coupling::StepError;
 use marea_boundary::{Sampler, Walls};
 use marea_case::output::{FrameWriter, SeriesWriter, TableWriter, check_writable};
 use marea_case::{CaseError, Gauge, Output, Probe, ResolvedReference, Scene};
 use marea_energy::mls::{MlsError, MlsGridConfig};
 use marea_energy::{Budget, BudgetRow};
-use marea_fluid::{Diagnostics, Fluid, FluidError, GhostBoundary, SolidLoad};
+use marea_fluid::{Diagnostics, Fluid, FluidError, SolidLoad};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -59,6 +60,9 @@ pub enum RunError {
         /// What the rigid solver reported.
         error: marea_rigid::RigidError,
     },
+    /// The scene's solids and bodies do not fit together (a body's solid not driven by it).
+    #[error("solids of the scene: {0}")]
+    Solids(marea_boundary::BoundaryError),
     /// The MLS decomposition of the energy output failed.
     #[error("energy output (MLS decomposition): {0}")]
     Energy(#[from] MlsError),
@@ -270,22 +274,21 @@ impl Simulation {
             ..
         } = scene;
         let gravity = fluid.config().gravity;
-        let mut boundary = walls.map(|w| {
+        let boundary = walls.map(|w| {
             let bodies = bodies
                 .into_iter()
-                .map(|b| coupling::CoupledBody::new(&b.name, b.solid, b.body, b.start, b.law))
+                .map(|b| coupling::CoupledBody::new(&b.name, b.solid, b.body, b.start))
                 .collect();
             coupling::Coupled::new(w, bodies, [gravity.x, gravity.y])
         });
+        let mut boundary = boundary.transpose().map_err(RunError::Solids)?;
         if let Some(w) = boundary.as_mut() {
             // Place the ghosts and fill their fields, so that the initial loads, probes and
             // frame see them (the state is not advanced).
-            fluid
-                .evaluate_rates_with(Some(w as &mut dyn GhostBoundary))
-                .map_err(|e| RunError::Fluid {
-                    error: Box::new(e),
-                    written: None,
-                })?;
+            w.evaluate(&mut fluid).map_err(|e| RunError::Fluid {
+                error: Box::new(e),
+                written: None,
+            })?;
         }
         let writers = if outputs {
             check_writable(&output.dir)?;
@@ -854,27 +857,25 @@ impl Simulation {
     fn step_towards(&mut self, target: f64) -> Result<(), RunError> {
         let t = self.fluid.time();
         let next = self.next_output_time().min(target);
-        let walls = self.boundary.as_mut().map(|w| w as &mut dyn GhostBoundary);
-        match self.fluid.step_with(next - t, walls) {
+        let out = match self.boundary.as_mut() {
+            Some(c) => c.step(&mut self.fluid, next - t),
+            None => self.fluid.step(next - t).map_err(StepError::from),
+        };
+        match out {
             Ok(r) => {
                 self.last_dt = r.dt;
                 self.write_due(false)
             }
-            Err(FluidError::Boundary { step, time, source }) => {
-                match source.downcast::<coupling::BodyError>() {
-                    Ok(b) => {
-                        // The step stopped at the failing stage: fluid and bodies hold the
-                        // state of its start, which the tables then record.
-                        let _ = self.write_tables();
-                        Err(RunError::Body {
-                            name: b.name,
-                            error: b.error,
-                        })
-                    }
-                    Err(source) => Err(self.fail(FluidError::Boundary { step, time, source })),
-                }
+            Err(StepError::Body(b)) => {
+                // The step stopped at the failing stage: fluid and bodies hold the state of
+                // its start, which the tables then record.
+                let _ = self.write_tables();
+                Err(RunError::Body {
+                    name: b.name,
+                    error: b.error,
+                })
             }
-            Err(e) => Err(self.fail(e)),
+            Err(StepError::Fluid(e)) => Err(self.fail(e)),
         }
     }
 

@@ -55,7 +55,7 @@ use crate::vec2::{add, cross, dot, norm2, perp, scale, sub};
 use nalgebra::{Matrix3, Vector3};
 
 /// Powers acting on a body + its internal masses (W/m); also used for their time integrals over
-/// a step (J/m, [`crate::Rk4Stepper::work`]).
+/// a step (J/m, [`crate::BodyStepper::work`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Powers {
     /// Of the fluid load on the body: F·v_G + T ω. The power of the body on the fluid is its
@@ -137,7 +137,7 @@ pub struct Momentum {
 }
 
 /// A 2D rigid body per unit depth with its motion kind, springs, internal masses and external
-/// loads. It holds no state: states are [`BodyState`]s passed in (see [`crate::Rk4Stepper`]).
+/// loads. It holds no state: states are [`BodyState`]s passed in (see [`crate::BodyStepper`]).
 #[derive(Debug)]
 pub struct RigidBody {
     mass: MassProperties,

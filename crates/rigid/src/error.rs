@@ -81,10 +81,10 @@ pub enum RigidError {
     },
     /// A stepper stage was called out of order.
     #[error(
-        "RK4 stage {got} called when {expected} was due: call Rk4Stepper::begin, then stage 0, 1, 2, 3 in order (stage 4 means the step is complete: call begin again)"
+        "stage {got} called when {expected} was due: call BodyStepper::begin, then evaluate and advance each stage once, in order (a stage equal to the number of stages means the step is complete: call begin again)"
     )]
     StageOrder {
-        /// The stage that was due (4: none, the step is complete).
+        /// The stage that was due (the number of stages: none, the step is complete).
         expected: usize,
         /// The stage asked for.
         got: usize,

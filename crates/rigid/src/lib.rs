@@ -15,7 +15,7 @@
 //!   with a prescribed [`PrescribedRail`] law, [`ExternalLoad`]s.
 //! - [`body`]: [`RigidBody`], its [`Dynamics`] (accelerations, constraint reactions, loads and
 //!   [`Powers`]), [`Energy`] and [`Momentum`].
-//! - [`stepper`]: [`Rk4Stepper`], the body's part of the fluid's RK4 step with explicit
+//! - [`stepper`]: [`BodyStepper`], the body's part of the fluid's Runge–Kutta step with explicit
 //!   coupling.
 //!
 //! Units are SI per unit depth: kg/m, kg·m²/m, N/m, N·m/m, J/m, W/m. Angles are
@@ -24,7 +24,7 @@
 //! # Example: a pendulum released from 0.1 rad
 //!
 //! ```
-//! use marea_rigid::{BodyState, MassProperties, Motion, RigidBody, Rk4Stepper};
+//! use marea_rigid::{BodyState, BodyStepper, MassProperties, Motion, RigidBody};
 //!
 //! let square = [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]];
 //! let mass = MassProperties::from_polygon(&square, 1000.0)?; // 40 kg/m
@@ -34,7 +34,7 @@
 //! let mut state = BodyState::at_rest([0.5 * s, 0.5 - 0.5 * c], 0.1);
 //! let gravity = [0.0, -9.81];
 //! let e0 = body.energy(0.0, &state, gravity).total();
-//! let mut rk = Rk4Stepper::new();
+//! let mut rk = BodyStepper::new(marea_time::RK4);
 //! let dt = 1e-3;
 //! for n in 0..1000 {
 //!     // No fluid here: the fluid load at each stage is zero.
@@ -63,4 +63,4 @@ pub use loads::{
 pub use mass::MassProperties;
 pub use motion::{Dof, Kinematics, Locks, Motion, PrescribedMotion, SinusoidalMotion};
 pub use state::BodyState;
-pub use stepper::Rk4Stepper;
+pub use stepper::BodyStepper;

@@ -1,17 +1,17 @@
-//! The body's part of the fluid's classical RK4 step with explicit coupling (SPEC §6;
-//! thesis §4.4).
+//! The body's part of the fluid's explicit Runge–Kutta step with explicit coupling (SPEC §6;
+//! thesis §4.4), for any [`marea_time::Tableau`] (classical RK4 by default).
 //!
-//! The fluid stepper evaluates its right-hand side four times per step, at t0, t0 + dt/2,
-//! t0 + dt/2, t0 + dt. At each stage k the runner
+//! The fluid evaluates its right-hand side at every stage time t0 + c_k dt. At each stage k
+//! the driver (the runner's coupler)
 //!
-//! 1. places the ghosts rigidly with the body's current stage state ([`Rk4Stepper::state`])
+//! 1. places the ghosts rigidly with the body's current stage state ([`BodyStepper::state`])
 //!    and, for the pressure mirror, the acceleration of the previous stage
-//!    ([`Rk4Stepper::stage_acceleration`]: explicit coupling),
+//!    ([`BodyStepper::stage_acceleration`]: explicit coupling),
 //! 2. computes the fluid right-hand side and, in the same pass, the fluid force and torque on
 //!    the body,
-//! 3. calls [`Rk4Stepper::stage`] with that load, which evaluates the body rates
-//!    k_k = (v_k, q̈_k) with [`RigidBody::dynamics`] and returns the state of the next stage with
-//!    the same weights as the fluid:
+//! 3. calls [`BodyStepper::evaluate`] with that load, which evaluates the body rates
+//!    k_k = (v_k, q̈_k) with [`RigidBody::dynamics`], then [`BodyStepper::advance`] with the
+//!    stage's weights, the same as the fluid's; for RK4:
 //!
 //! ```text
 //! y1 = y0 + dt/2 k1,   y2 = y0 + dt/2 k2,   y3 = y0 + dt k3,
@@ -23,7 +23,7 @@
 //! the next stage time; locked coordinates keep their y0 value and zero velocity; a pivot body
 //! integrates (θ, ω) and places G rigidly, r_G = P + R(θ − θ0)(r_G0 − P),
 //! v_G = ω ẑ × (r_G − P), so |r_G − P| never drifts. The powers of [`Powers`] are integrated
-//! with the same weights ([`Rk4Stepper::work`]), so that ΔE of [`RigidBody::energy`] over the
+//! with the same weights ([`BodyStepper::work`]), so that ΔE of [`RigidBody::energy`] over the
 //! step equals the work up to the time-integration error, as the fluid's energy terms are
 //! (SPEC §7).
 
@@ -32,20 +32,15 @@ use crate::error::RigidError;
 use crate::motion::Motion;
 use crate::state::BodyState;
 use crate::vec2::{add, perp, rotate, scale, sub};
-use marea_time::RK4;
+use marea_time::{RK4, StageWeights, Tableau};
 
-/// Stage times as fractions of dt (the fluid's tableau, [`marea_time::RK4`]).
-const C: [f64; 4] = RK4.c;
-/// Stage weights as fractions of dt.
-const W: [f64; 4] = RK4.b;
-/// Fractions of dt from y0 to the next stage state.
-const NEXT: [f64; 3] = [RK4.a[1], RK4.a[2], RK4.a[3]];
-
-/// One body's RK4 stepper: holds y0, the current stage state, the accumulated increment and
-/// the stage work. Reuse one per body across steps ([`Rk4Stepper::stage_acceleration`] carries
-/// over from the last stage of the previous step).
+/// One body's stepper for the stages of a [`Tableau`]: holds y0, the current stage state, the
+/// accumulated increment and the stage work. Reuse one per body across steps
+/// ([`BodyStepper::stage_acceleration`] carries over from the last stage of the previous
+/// step).
 #[derive(Clone, Debug)]
-pub struct Rk4Stepper {
+pub struct BodyStepper {
+    tableau: Tableau,
     t0: f64,
     dt: f64,
     gravity: [f64; 2],
@@ -53,6 +48,9 @@ pub struct Rk4Stepper {
     current: BodyState,
     increment: [f64; 6],
     next_stage: usize,
+    /// Whether the rates of stage `next_stage` have been evaluated (and await `advance`).
+    evaluated: bool,
+    rates: [f64; 6],
     /// For a pivot body: r_G0 − P and θ0.
     pivot_lever: Option<([f64; 2], f64)>,
     acceleration: [f64; 3],
@@ -60,23 +58,28 @@ pub struct Rk4Stepper {
     work: Powers,
 }
 
-impl Default for Rk4Stepper {
+impl Default for BodyStepper {
+    /// An idle stepper for classical RK4.
     fn default() -> Self {
-        Self::new()
+        Self::new(RK4)
     }
 }
 
-impl Rk4Stepper {
-    /// An idle stepper (stage acceleration zero until a stage has been evaluated).
-    pub fn new() -> Self {
+impl BodyStepper {
+    /// An idle stepper for the stages of `tableau` (stage acceleration zero until a stage has
+    /// been evaluated).
+    pub fn new(tableau: Tableau) -> Self {
         Self {
+            tableau,
             t0: 0.0,
             dt: 0.0,
             gravity: [0.0, 0.0],
             y0: BodyState::default(),
             current: BodyState::default(),
             increment: [0.0; 6],
-            next_stage: 4,
+            next_stage: tableau.stages(),
+            evaluated: false,
+            rates: [0.0; 6],
             pivot_lever: None,
             acceleration: [0.0; 3],
             dynamics: None,
@@ -112,6 +115,7 @@ impl Rk4Stepper {
         self.current = y0;
         self.increment = [0.0; 6];
         self.next_stage = 0;
+        self.evaluated = false;
         self.work = Powers::default();
         self.pivot_lever = match body.motion() {
             Motion::Pivot { point } => Some((sub(y0.position, *point), y0.angle)),
@@ -126,53 +130,74 @@ impl Rk4Stepper {
         self.current
     }
 
-    /// The time of the stage due, t0 + c_k dt (s); t0 + dt once the step is complete.
-    pub fn stage_time(&self) -> f64 {
-        self.t0 + C.get(self.next_stage).copied().unwrap_or(1.0) * self.dt
+    /// The tableau whose stages this stepper takes.
+    pub fn tableau(&self) -> &Tableau {
+        &self.tableau
     }
 
-    /// The stage due (0..=3), or 4 when the step is complete.
+    /// The time of the stage due, t0 + c_k dt (s); t0 + dt once the step is complete.
+    pub fn stage_time(&self) -> f64 {
+        self.t0 + self.tableau.c.get(self.next_stage).copied().unwrap_or(1.0) * self.dt
+    }
+
+    /// The stage due (0-based), or the number of stages when the step is complete.
     pub fn next_stage(&self) -> usize {
         self.next_stage
     }
 
-    /// Evaluates stage `k` (0..=3, in order) with the fluid load `fluid` = (F_x, F_y, torque
-    /// about G) computed at [`Rk4Stepper::state`], and returns the state of the next stage:
-    /// y0 + dt/2 k1, y0 + dt/2 k2, y0 + dt k3, and for k = 3 the new state
-    /// y0 + dt/6 (k1 + 2k2 + 2k3 + k4). `body` must be the body given to
-    /// [`Rk4Stepper::begin`].
-    pub fn stage(
+    /// Evaluates the rates of stage `k` (in order, once each) with the fluid load `fluid` =
+    /// (F_x, F_y, torque about G) computed at [`BodyStepper::state`], at the stage's time.
+    /// `body` must be the body given to [`BodyStepper::begin`].
+    pub fn evaluate(
         &mut self,
         body: &RigidBody,
         k: usize,
         fluid: [f64; 3],
-    ) -> Result<BodyState, RigidError> {
-        if k != self.next_stage || k > 3 {
+    ) -> Result<(), RigidError> {
+        if k != self.next_stage || k >= self.tableau.stages() || self.evaluated {
             return Err(RigidError::StageOrder {
                 expected: self.next_stage,
                 got: k,
             });
         }
-        let dt = self.dt;
-        let t = self.t0 + C[k] * dt;
+        let t = self.stage_time();
         let s = self.current;
         let d = body.dynamics(t, &s, fluid, self.gravity);
         let a = d.acceleration;
-        let rates = [s.velocity[0], s.velocity[1], s.omega, a[0], a[1], a[2]];
-        for (inc, r) in self.increment.iter_mut().zip(rates) {
-            *inc += W[k] * dt * r;
+        self.rates = [s.velocity[0], s.velocity[1], s.omega, a[0], a[1], a[2]];
+        self.acceleration = a;
+        self.dynamics = Some(d);
+        self.evaluated = true;
+        Ok(())
+    }
+
+    /// Uses the rates of the stage just evaluated with the weights `w` (the fluid's, from the
+    /// same tableau) and returns the next stage's state, y0 + a_{k+1} dt k_k, or after the
+    /// last stage the new state y0 + dt Σ b_k k_k, projected on the constraints.
+    pub fn advance(&mut self, body: &RigidBody, w: StageWeights) -> Result<BodyState, RigidError> {
+        if !self.evaluated || w.k != self.next_stage {
+            return Err(RigidError::StageOrder {
+                expected: self.next_stage,
+                got: w.k,
+            });
         }
-        self.work.add_scaled(W[k] * dt, &d.power);
+        let dt = self.dt;
+        let rates = self.rates;
+        for (inc, r) in self.increment.iter_mut().zip(rates) {
+            *inc += w.b * dt * r;
+        }
+        if let Some(d) = &self.dynamics {
+            self.work.add_scaled(w.b * dt, &d.power);
+        }
         let y0 = self.y0.to_array();
         let mut next = [0.0; 6];
         for i in 0..6 {
-            next[i] = if k < 3 {
-                y0[i] + NEXT[k] * dt * rates[i]
-            } else {
-                y0[i] + self.increment[i]
+            next[i] = match w.next {
+                Some(n) => y0[i] + n.a * dt * rates[i],
+                None => y0[i] + self.increment[i],
             };
         }
-        let t_next = self.t0 + C.get(k + 1).copied().unwrap_or(1.0) * dt;
+        let t_next = self.t0 + w.next.map_or(1.0, |n| n.c) * dt;
         let next = self.constrain(body, t_next, BodyState::from_array(next));
         if let Some((what, value)) = next.first_non_finite() {
             return Err(RigidError::NonFiniteState {
@@ -182,10 +207,24 @@ impl Rk4Stepper {
             });
         }
         self.current = next;
-        self.acceleration = a;
-        self.dynamics = Some(d);
-        self.next_stage = k + 1;
+        self.evaluated = false;
+        self.next_stage = w.k + 1;
         Ok(next)
+    }
+
+    /// Stage `k` whole: [`BodyStepper::evaluate`] with the load `fluid`, then
+    /// [`BodyStepper::advance`] with the tableau's weights; returns the next stage's state
+    /// (for RK4: y0 + dt/2 k1, y0 + dt/2 k2, y0 + dt k3, and for k = 3 the new state
+    /// y0 + dt/6 (k1 + 2k2 + 2k3 + k4)).
+    pub fn stage(
+        &mut self,
+        body: &RigidBody,
+        k: usize,
+        fluid: [f64; 3],
+    ) -> Result<BodyState, RigidError> {
+        self.evaluate(body, k, fluid)?;
+        let w = self.tableau.weights(k);
+        self.advance(body, w)
     }
 
     /// Acceleration (a_Gx, a_Gy, α) of the last stage evaluated, for the pressure mirror of the
@@ -200,8 +239,8 @@ impl Rk4Stepper {
         self.dynamics.as_ref()
     }
 
-    /// The powers integrated with the RK4 weights over the stages evaluated so far in this step
-    /// (J/m); after stage 3, the work over the step.
+    /// The powers integrated with the tableau's weights over the stages taken so far in this
+    /// step (J/m); after the last stage, the work over the step.
     pub fn work(&self) -> Powers {
         self.work
     }
@@ -219,7 +258,7 @@ impl Rk4Stepper {
     ) -> Result<BodyState, RigidError> {
         self.begin(body, t0, dt, state, gravity)?;
         let mut out = self.current;
-        for k in 0..4 {
+        for k in 0..self.tableau.stages() {
             let load = fluid(k, self.stage_time(), &self.current);
             out = self.stage(body, k, load)?;
         }

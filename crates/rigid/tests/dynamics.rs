@@ -3,10 +3,11 @@
 //! Run with `--nocapture` to see the measured periods, energy errors and orders.
 
 use marea_rigid::{
-    BodyState, ConstantLoad, Dof, ExternalLoad, InternalMass, Locks, MassProperties, Motion,
-    Powers, PrescribedMotion, PrescribedRail, RigidBody, RigidError, Rk4Stepper, SinusoidalMotion,
+    BodyState, BodyStepper, ConstantLoad, Dof, ExternalLoad, InternalMass, Locks, MassProperties,
+    Motion, Powers, PrescribedMotion, PrescribedRail, RigidBody, RigidError, SinusoidalMotion,
     SinusoidalRail, Spring,
 };
+use marea_time::RK4;
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 
@@ -26,7 +27,7 @@ fn run(
     gravity: [f64; 2],
     mut fluid: impl FnMut(usize, f64, &BodyState) -> [f64; 3],
 ) -> (Vec<BodyState>, Powers) {
-    let mut rk = Rk4Stepper::new();
+    let mut rk = BodyStepper::new(RK4);
     let mut out = Vec::with_capacity(n + 1);
     out.push(state);
     let mut s = state;
@@ -118,7 +119,7 @@ fn stage_states_use_the_fluid_weights() {
         Motion::free(),
     )
     .unwrap();
-    let mut rk = Rk4Stepper::new();
+    let mut rk = BodyStepper::new(RK4);
     let s0 = BodyState::at_rest([0.0, 0.0], 0.0);
     let dt = 0.1;
     rk.begin(&body, 1.0, dt, &s0, [0.0, 0.0]).unwrap();
@@ -162,7 +163,7 @@ fn bad_stepper_inputs() {
         Motion::free(),
     )
     .unwrap();
-    let mut rk = Rk4Stepper::new();
+    let mut rk = BodyStepper::new(RK4);
     let s = BodyState::default();
     let e = rk.begin(&body, 0.0, 0.0, &s, G).unwrap_err();
     assert!(e.to_string().contains("time step dt (s) = 0"), "{e}");
@@ -252,7 +253,7 @@ fn pendulum(theta0: f64, steps_per_period: usize, periods: usize) -> (f64, f64, 
     let s0 = BodyState::at_rest([d * theta0.sin(), d - d * theta0.cos()], theta0);
     let e0 = body.energy(0.0, &s0, G).total();
     let scale = m * 9.81 * d * (1.0 - theta0.cos());
-    let mut rk = Rk4Stepper::new();
+    let mut rk = BodyStepper::new(RK4);
     let mut s = s0;
     let (mut theta, mut e_err, mut drift, mut impulse_err) =
         (vec![s0.angle], 0.0f64, 0.0f64, 0.0f64);
@@ -601,7 +602,7 @@ fn tld_budget(dt: f64) -> (f64, Powers) {
     let s0 = BodyState::at_rest([0.0, 0.0], 0.0);
     let e0 = body.energy(0.0, &s0, G).total();
     let n = (3.0 / dt).round() as usize;
-    let mut rk = Rk4Stepper::new();
+    let mut rk = BodyStepper::new(RK4);
     let mut s = s0;
     let mut w = 0.0;
     let mut exchanged = 0.0;
@@ -668,7 +669,7 @@ fn prescribed_body_follows_its_law_and_the_drive_closes_the_budget() {
     })
     .unwrap();
     let dt = 2e-3;
-    let mut rk = Rk4Stepper::new();
+    let mut rk = BodyStepper::new(RK4);
     // The given state is replaced by the law's.
     let mut s = BodyState::default();
     let e0 = body.energy(0.0, &body.project(0.0, &s), G).total();
