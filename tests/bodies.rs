@@ -393,7 +393,7 @@ impl marea_rigid::ExternalLoad for FailsAfter {
 #[test]
 fn a_body_failing_mid_step_leaves_fluid_and_body_at_the_step_start() {
     let (mut f, mut c) = periodic_ball(16, 0.3, 1000.0, [0.2, 0.0], 7);
-    let mass = c.bodies[0].body.mass_properties().clone();
+    let mass = *c.bodies[0].body.mass_properties();
     let body = RigidBody::new(mass, BodyMotion::free())
         .unwrap()
         .with_load(Box::new(FailsAfter(0.0)));
