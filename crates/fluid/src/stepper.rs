@@ -61,6 +61,27 @@ pub enum FluidError {
         /// Advice.
         fix: &'static str,
     },
+    /// A particle moved farther within a step than the neighbour list's skin allows (its
+    /// predicted displacement was exceeded): the step is abandoned, the fluid keeps its
+    /// state, and [`Fluid::step_with`] (or the caller's driver) takes it again with larger
+    /// skins (see [`FluidError::is_retry`]). Reported only if that keeps failing.
+    #[error(
+        "at step {step}, t = {time:.6e} s a particle moved by {moved:.3e} m within the step, \
+         beyond its neighbour-list skin of {skin:.3e} m, even with the skins enlarged \
+         {margin}×: reduce the CFL number"
+    )]
+    SkinExceeded {
+        /// Step that failed (steps completed before it).
+        step: u64,
+        /// Time at the start of the failed step (s).
+        time: f64,
+        /// The largest displacement beyond its skin (m).
+        moved: f64,
+        /// That particle's skin (m).
+        skin: f64,
+        /// The factor the skins had been enlarged by.
+        margin: f64,
+    },
     /// A particle left the domain box of the scene.
     #[error(
         "particle {id} left the domain at step {step}, t = {time:.6e} s: at ({x:.6e}, {y:.6e}) m, \
@@ -83,6 +104,19 @@ pub enum FluidError {
         time: f64,
     },
 }
+
+impl FluidError {
+    /// Whether the step can simply be taken again from the same state: a particle moved
+    /// beyond its skin, and the fluid has enlarged the skins of the next attempt. Drivers of
+    /// the stage loop retry a step on this error (a few times, see [`MAX_ATTEMPTS`]).
+    pub fn is_retry(&self) -> bool {
+        matches!(self, FluidError::SkinExceeded { .. })
+    }
+}
+
+/// Attempts of one step by [`Fluid::step_with`] (and the runner's coupled driver) before a
+/// [`FluidError::SkinExceeded`] is reported: each retry enlarges the skins 4×.
+pub const MAX_ATTEMPTS: usize = 3;
 
 /// A step about to be taken ([`Fluid::plan_step`]): its length, what limited it, and the
 /// speed that sets the neighbour lists' skin.
@@ -159,6 +193,15 @@ pub struct Fluid {
     grid: CellGrid,
     list: NeighbourList,
     buf_u: Vec<u32>,
+    /// Each particle's skin in the neighbour list of the step (m, sorted order): a bound of
+    /// its displacement over the step, checked at every stage.
+    skin: Vec<f32>,
+    /// Factor on the predicted skins, raised when a step had to be retried (a particle moved
+    /// beyond its skin) and relaxed back towards 1 after each step.
+    skin_margin: f64,
+    /// Smallest skin of a retried step (m): 4× the largest displacement seen in the failed
+    /// attempt (a scene at rest predicts no displacement at all); 0 otherwise.
+    skin_floor: f64,
     time: f64,
     steps: u64,
     a_max: f64,
@@ -248,6 +291,9 @@ impl Fluid {
             acc: Fields::default(),
             rates: rhs::Rates::default(),
             buf_u: vec![0; n],
+            skin: vec![0.0; n],
+            skin_margin: 1.0,
+            skin_floor: 0.0,
             time: 0.0,
             steps: 0,
             a_max: 0.0,
@@ -381,21 +427,33 @@ impl Fluid {
         boundary: Option<&mut (dyn GhostBoundary + 'b)>,
     ) -> Result<(), FluidError> {
         self.step_dt = dt;
-        // Skin: two particles approach each other by at most 2 (u_max dt + a_max dt²/2) within
-        // the step; take a margin of 1.5 on it. A ghost (or mirror node) and a particle approach
-        // by at most (u_max + u_ghost) dt + a_max dt²/2.
+        // Skins (module `marea_neighbours::NeighbourList::build_skinned`): particle i lists j
+        // when r_ij < support + s_i + s_j, with s_i a bound of i's displacement over the step,
+        // |u_i| dt + a dt² (the stage velocities differ from u_i by at most a dt), with
+        // margins: 1.1 on the speed, 2 a_max dt² (a_max: the largest acceleration of the last
+        // step), and the retry factor. The stages check every displacement against its skin
+        // (`stage_update`, `commit`); a step that exceeds one is taken again with 4× skins.
+        // A ghost (or mirror node) moves by at most u_ghost dt (margin 2: a body's speed can
+        // change within the step).
+        let support = self.cfg.support();
         let u_ghost = boundary
             .as_ref()
             .map_or(0.0, |b| b.max_speed(self.time, dt));
-        let mut skin = 3.0 * (u_max * dt + 0.5 * self.a_max * dt * dt)
-            + 3.0 * u_ghost * dt
-            + 1e-6 * self.cfg.support();
-        if self.steps == 0 {
-            // No acceleration is known before the first step: take a skin of 5 % of the
-            // support (a scene starting at rest under a pressure gradient moves by a dt²/2).
-            skin = skin.max(0.05 * self.cfg.support());
+        // No acceleration is known before the first step: a skin of 2.5 % of the support for
+        // every particle then (a scene starting at rest under a pressure gradient moves by
+        // a dt²/2).
+        let floor = if self.steps == 0 {
+            0.025 * support
+        } else {
+            1e-6 * support
         }
-        let min_cell = self.cfg.support() + skin;
+        .max(self.skin_floor);
+        let m = self.skin_margin;
+        let accel = 2.0 * self.a_max * dt * dt;
+        let skin_of = move |u: f64| m * (1.1 * u * dt + accel) + floor;
+        let s_max = skin_of(u_max);
+        let s_ghost = 2.0 * m * u_ghost * dt + floor;
+        let min_cell = support + (2.0 * s_max).max(s_max + s_ghost);
         self.grid
             .build(&self.p.x, &self.p.y, min_cell)
             .map_err(|source| FluidError::Grid {
@@ -425,16 +483,24 @@ impl Fluid {
             .zip(order.par_iter())
             .for_each(|(b, &k)| *b = self.p.id[k as usize]);
         std::mem::swap(&mut self.p.id, &mut self.buf_u);
-        self.list.build(&self.grid, &self.p.x, &self.p.y, min_cell);
+        self.skin.resize(self.p.len(), 0.0);
+        let (u, v) = (&self.p.u, &self.p.v);
+        self.skin
+            .par_iter_mut()
+            .enumerate()
+            // (min: a non-finite velocity, which the step then reports, takes the largest.)
+            .for_each(|(i, s)| *s = skin_of(u[i].hypot(v[i])).min(s_max) as f32);
+        self.list
+            .build_skinned(&self.grid, &self.p.x, &self.p.y, support, &self.skin);
         self.gs.active = boundary.is_some();
         if let Some(b) = boundary {
-            self.prepare_ghosts(b, min_cell)?;
+            self.prepare_ghosts(b, support + s_max + s_ghost)?;
         }
         Ok(())
     }
 
     /// Places the ghosts at the step's start and builds the fluid→ghost and node→fluid lists
-    /// with the step's cell size (support + skin).
+    /// within `min_cell` (support + the largest fluid skin + the ghosts' skin).
     fn prepare_ghosts(
         &mut self,
         b: &mut dyn GhostBoundary,
@@ -708,18 +774,26 @@ impl Fluid {
         dt_cap: f64,
         mut boundary: Option<&mut (dyn GhostBoundary + 'b)>,
     ) -> Result<StepReport, FluidError> {
-        let plan = self.plan_step(dt_cap)?;
-        self.begin_step(&plan, boundary.as_deref_mut())?;
-        let tableau = self.tableau();
-        tableau.run(
-            plan.t0,
-            plan.dt,
-            &mut FluidStages {
-                fluid: self,
-                boundary: boundary.as_deref_mut(),
-            },
-        )?;
-        self.end_step(&plan, boundary)
+        let mut attempt = 1;
+        loop {
+            let plan = self.plan_step(dt_cap)?;
+            self.begin_step(&plan, boundary.as_deref_mut())?;
+            let tableau = self.tableau();
+            let out = tableau
+                .run(
+                    plan.t0,
+                    plan.dt,
+                    &mut FluidStages {
+                        fluid: self,
+                        boundary: boundary.as_deref_mut(),
+                    },
+                )
+                .and_then(|()| self.end_step(&plan, boundary.as_deref_mut()));
+            match out {
+                Err(e) if e.is_retry() && attempt < MAX_ATTEMPTS => attempt += 1,
+                out => return out,
+            }
+        }
     }
 
     /// The tableau of the configured integrator.
@@ -788,9 +862,21 @@ impl Fluid {
     /// them to the step's sum and moves the stage state (SPEC §3; the position rate is the
     /// stage's velocity); accumulates the solids' loads and the energy powers with the same
     /// weights.
-    pub fn advance_stage(&mut self, w: StageWeights) {
+    ///
+    /// A particle that moved beyond its neighbour-list skin at the new stage stops the step
+    /// with [`FluidError::SkinExceeded`] (the fluid keeps the state of the step's start and
+    /// enlarges the skins of the next attempt: take the step again).
+    pub fn advance_stage(&mut self, w: StageWeights) -> Result<(), FluidError> {
         let dt = self.step_dt;
-        self.stage_update(w.k == 0, w.b * dt, w.next.map(|n| n.a * dt));
+        let beyond = self.stage_update(w.k == 0, w.b * dt, w.next.map(|n| n.a * dt));
+        if let Some((_, moved, skin)) = beyond {
+            let (p, s) = (&self.p, &self.pack);
+            let most = (0..s.len())
+                .into_par_iter()
+                .map(|i| (s[i].x - p.x[i]).hypot(s[i].y - p.y[i]))
+                .reduce(|| 0.0, f64::max);
+            return Err(self.skin_exceeded(moved, skin, most));
+        }
         if self.gs.active {
             self.gs.accumulate_loads(w.b, w.k == 0);
         }
@@ -800,6 +886,23 @@ impl Fluid {
             }
             let p = e.account.stage_powers;
             e.step.add_scaled(&p, w.b);
+        }
+        Ok(())
+    }
+
+    /// The error of a particle that moved by `moved` beyond its `skin` (m), `most` being the
+    /// largest displacement of the attempt so far; enlarges the skins of the next attempt 4×,
+    /// and to at least 4 `most` (a later stage moves up to twice as far as a midpoint one).
+    fn skin_exceeded(&mut self, moved: f64, skin: f64, most: f64) -> FluidError {
+        let margin = self.skin_margin;
+        self.skin_margin *= 4.0;
+        self.skin_floor = self.skin_floor.max(4.0 * most);
+        FluidError::SkinExceeded {
+            step: self.steps,
+            time: self.time,
+            moved,
+            skin,
+            margin,
         }
     }
 
@@ -829,6 +932,8 @@ impl Fluid {
         self.wrap_periodic();
         self.time += dt;
         self.steps += 1;
+        self.skin_margin = (0.5 * self.skin_margin).max(1.0);
+        self.skin_floor = 0.0;
         // A shift (≤ 0.25 Δx) can still push a particle just out of the domain: then the
         // state reported is the shifted one.
         self.check_domain(&self.p.x, &self.p.y, self.p.len())?;
@@ -841,9 +946,13 @@ impl Fluid {
 
     /// acc (+)= w · rates(stage); stage = y0 + a · rates(stage) when `a` is given.
     /// The position rate is the velocity of the stage that was just evaluated.
-    fn stage_update(&mut self, first: bool, w: f64, a: Option<f64>) {
+    ///
+    /// Returns the particle that moved farthest beyond its skin at the new stage, as
+    /// `(index, displacement, skin)`, if any did.
+    fn stage_update(&mut self, first: bool, w: f64, a: Option<f64>) -> Option<(usize, f64, f64)> {
         let p = &self.p;
         let r = &self.rates;
+        let skin = &self.skin;
         (
             self.acc.x.par_iter_mut(),
             self.acc.y.par_iter_mut(),
@@ -855,7 +964,7 @@ impl Fluid {
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (ax, ay, au, av, ar, ae, s))| {
+            .map(|(i, (ax, ay, au, av, ar, ae, s))| {
                 // Rates of the stage just evaluated: velocity of the stage for the position.
                 let k = [s.u, s.v, r.du[i], r.dv[i], r.drho[i], r.de[i]];
                 let y0 = [p.x[i], p.y[i], p.u[i], p.v[i], p.rho[i], p.e[i]];
@@ -874,8 +983,11 @@ impl Fluid {
                     s.v = y0[3] + a * k[3];
                     s.rho = y0[4] + a * k[4];
                     s.vol = p.m[i] / s.rho;
+                    return beyond_skin(i, s.x - y0[0], s.y - y0[1], skin[i]);
                 }
-            });
+                None
+            })
+            .reduce(|| None, farther)
     }
 
     /// Checks the new state in `acc` and makes it current; on failure keeps the old one.
@@ -922,6 +1034,22 @@ impl Fluid {
                 time: self.time,
                 fix,
             });
+        }
+        // Shifting uses the step's list at the new positions: they must be within the skins
+        // too (the stages' positions were checked as they were made).
+        if self.cfg.shifting.is_some() {
+            let (p, a, skin) = (&self.p, &self.acc, &self.skin);
+            let beyond = (0..a.x.len())
+                .into_par_iter()
+                .map(|i| beyond_skin(i, a.x[i] - p.x[i], a.y[i] - p.y[i], skin[i]))
+                .reduce(|| None, farther);
+            if let Some((_, moved, s)) = beyond {
+                let most = (0..a.x.len())
+                    .into_par_iter()
+                    .map(|i| (a.x[i] - p.x[i]).hypot(a.y[i] - p.y[i]))
+                    .reduce(|| 0.0, f64::max);
+                return Err(self.skin_exceeded(moved, s, most));
+            }
         }
         // Largest acceleration of the last stage, for the next step's grid skin.
         self.a_max = (self.rates.du.par_iter(), self.rates.dv.par_iter())
@@ -1117,10 +1245,10 @@ impl Fluid {
     pub fn bytes_per_particle(&self) -> f64 {
         // Particles: 7 f64 + 1 u32; stage record: 8 f64; accumulator: 6 f64 (also the
         // permutation and shift scratch); rates: 4 f64 (also the gradient scratch); id
-        // permutation buffer: u32; grid: 3 u32; the Verlet list (entries in use); with
-        // shifting, its moments (one `ShiftMoments` each).
+        // permutation buffer: u32; grid: 3 u32; the list skin: f32; the Verlet list (entries
+        // in use); with shifting, its moments (one `ShiftMoments` each).
         let f64s = 7 + 8 + 6 + 4;
-        let u32s = 1 + 1 + 3;
+        let u32s = 1 + 1 + 3 + 1;
         let n = self.p.len().max(1) as f64;
         let shift = if self.cfg.shifting.is_some() {
             std::mem::size_of::<crate::shifting::ShiftMoments>()
@@ -1199,6 +1327,38 @@ impl ShiftPass<'_> {
     }
 }
 
+/// `Some((i, d, skin))` when particle i's displacement `(dx, dy)` within the step, of length
+/// d, exceeds its skin (m).
+#[inline(always)]
+fn beyond_skin(i: usize, dx: f64, dy: f64, skin: f32) -> Option<(usize, f64, f64)> {
+    let d2 = dx * dx + dy * dy;
+    let s = f64::from(skin);
+    (d2 > s * s).then(|| (i, d2.sqrt(), s))
+}
+
+/// Of two particles beyond their skins, the one farther beyond (relative to its skin; the
+/// lower index on a tie, so that the report does not depend on the thread count).
+fn farther(
+    a: Option<(usize, f64, f64)>,
+    b: Option<(usize, f64, f64)>,
+) -> Option<(usize, f64, f64)> {
+    match (a, b) {
+        (Some(x), Some(y)) => {
+            let (rx, ry) = (
+                x.1 / x.2.max(f64::MIN_POSITIVE),
+                y.1 / y.2.max(f64::MIN_POSITIVE),
+            );
+            Some(if ry > rx || (ry == rx && y.0 < x.0) {
+                y
+            } else {
+                x
+            })
+        }
+        (x, None) => x,
+        (None, y) => y,
+    }
+}
+
 /// The fluid alone (with solids whose pose does not depend on it) as a participant of the
 /// stage loop of [`Tableau::run`].
 struct FluidStages<'f, 'b> {
@@ -1215,8 +1375,7 @@ impl Staged for FluidStages<'_, '_> {
     }
 
     fn advance(&mut self, w: StageWeights) -> Result<(), FluidError> {
-        self.fluid.advance_stage(w);
-        Ok(())
+        self.fluid.advance_stage(w)
     }
 }
 
@@ -1371,6 +1530,88 @@ mod tests {
         assert!(
             work < 0.0,
             "the δ-term must reduce the density variance ({work:e})"
+        );
+    }
+
+    /// A particle that moves farther within a step than its predicted skin (here: a step
+    /// taken as if the last one had no acceleration, from a density wave at rest) stops the
+    /// attempt; `step` takes it again with 4× skins and the result is the step of a list with
+    /// ample skins, to round-off (the lists differ only by pairs beyond the support, which
+    /// change the order of the sums, not their terms).
+    #[test]
+    fn a_step_beyond_the_skins_is_retried_with_larger_skins() {
+        let wave = || {
+            let mut f = lattice(16, true);
+            for i in 0..f.p.len() {
+                f.p.rho[i] = 1000.0 * (1.0 + 1e-2 * (2.0 * std::f64::consts::PI * f.p.x[i]).sin());
+            }
+            // As after a step at rest: no acceleration known, no first-step floor.
+            f.steps = 1;
+            f.a_max = 0.0;
+            f
+        };
+        let mut f = wave();
+        let dt = f.time_step().0;
+        let r = f.step(f64::INFINITY).unwrap();
+        assert_eq!(r.dt, dt);
+        // One failed attempt (margin 1 → 4), then success (relaxed to 2).
+        assert_eq!(f.skin_margin, 2.0);
+        assert_eq!(f.skin_floor, 0.0);
+        let mut g = wave();
+        g.skin_margin = 64.0;
+        g.step(f64::INFINITY).unwrap();
+        let key = |q: &Fluid| {
+            let mut v: Vec<(u32, f64, f64, f64)> = (0..q.p.len())
+                .map(|i| (q.p.id[i], q.p.x[i], q.p.u[i], q.p.rho[i]))
+                .collect();
+            v.sort_by_key(|t| t.0);
+            v
+        };
+        let (a, b) = (key(&f), key(&g));
+        let umax = b.iter().map(|t| t.2.abs()).fold(0.0, f64::max);
+        assert!(umax > 0.0);
+        for (p, q) in a.iter().zip(&b) {
+            assert!(
+                (p.1 - q.1).abs() < 1e-15,
+                "x of {}: {} vs {}",
+                p.0,
+                p.1,
+                q.1
+            );
+            assert!(
+                (p.2 - q.2).abs() < 1e-10 * umax,
+                "u of {}: {} vs {}",
+                p.0,
+                p.2,
+                q.2
+            );
+            assert!(
+                (p.3 - q.3).abs() < 1e-10,
+                "rho of {}: {} vs {}",
+                p.0,
+                p.3,
+                q.3
+            );
+        }
+        // Without retries (one attempt only) the same start reports the excess.
+        let mut h = wave();
+        let plan = h.plan_step(f64::INFINITY).unwrap();
+        h.begin_step(&plan, None).unwrap();
+        let t = h.tableau();
+        let e = t
+            .run(
+                plan.t0,
+                plan.dt,
+                &mut FluidStages {
+                    fluid: &mut h,
+                    boundary: None,
+                },
+            )
+            .unwrap_err();
+        assert!(e.is_retry(), "{e}");
+        assert!(
+            e.to_string().contains("beyond its neighbour-list skin"),
+            "{e}"
         );
     }
 

@@ -140,9 +140,10 @@ impl CoupledBody {
 }
 
 /// A body's state and accounts at a step's start (see [`Coupled::step`]).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 struct Saved {
     state: BodyState,
+    stepper: BodyStepper,
     work: Powers,
     contact_impulse: [f64; 3],
     contact_work: f64,
@@ -154,6 +155,7 @@ impl Saved {
     fn of(b: &CoupledBody) -> Self {
         Self {
             state: b.state,
+            stepper: b.stepper.clone(),
             work: b.work,
             contact_impulse: b.contact_impulse,
             contact_work: b.contact_work,
@@ -164,6 +166,7 @@ impl Saved {
 
     fn restore(&self, b: &mut CoupledBody) {
         b.state = self.state;
+        b.stepper.clone_from(&self.stepper);
         b.work = self.work;
         b.contact_impulse = self.contact_impulse;
         b.contact_work = self.contact_work;
@@ -340,21 +343,31 @@ impl Coupled {
 impl Coupled {
     /// One coupled step of `min(Δt_SPEC, dt_cap)` (s) (see [`Fluid::step`] for the cap): the
     /// stage loop of the fluid's tableau with every body taking the same stages (module
-    /// documentation). On error fluid and bodies keep the state of the step's start.
+    /// documentation). On error fluid and bodies keep the state of the step's start. A step
+    /// in which a particle moved beyond its neighbour-list skin is taken again (up to
+    /// [`marea_fluid::MAX_ATTEMPTS`] times, see [`FluidError::is_retry`]).
     pub fn step(&mut self, fluid: &mut Fluid, dt_cap: f64) -> Result<StepReport, StepError> {
         self.saved.clear();
         self.saved.extend(self.bodies.iter().map(Saved::of));
         let t0 = fluid.time();
-        let out = self.try_step(fluid, dt_cap);
-        // (A failure after the fluid committed — a shifted particle leaving the domain —
-        // leaves the new state, which the bodies then share.)
-        if out.is_err() && fluid.time() == t0 {
-            for (b, s) in self.bodies.iter_mut().zip(&self.saved) {
-                s.restore(b);
-                b.drive(&mut self.walls, &s.state, b.stepper.stage_acceleration());
+        let mut attempt = 1;
+        loop {
+            let out = self.try_step(fluid, dt_cap);
+            // (A failure after the fluid committed — a shifted particle leaving the domain —
+            // leaves the new state, which the bodies then share.)
+            if out.is_err() && fluid.time() == t0 {
+                for (b, s) in self.bodies.iter_mut().zip(&self.saved) {
+                    s.restore(b);
+                    b.drive(&mut self.walls, &s.state, b.stepper.stage_acceleration());
+                }
+            }
+            match out {
+                Err(StepError::Fluid(e)) if e.is_retry() && attempt < marea_fluid::MAX_ATTEMPTS => {
+                    attempt += 1
+                }
+                out => return out,
             }
         }
-        out
     }
 
     fn try_step(&mut self, fluid: &mut Fluid, dt_cap: f64) -> Result<StepReport, StepError> {
@@ -470,7 +483,7 @@ impl Staged for CoupledStages<'_> {
     }
 
     fn advance(&mut self, w: StageWeights) -> Result<(), StepError> {
-        self.fluid.advance_stage(w);
+        self.fluid.advance_stage(w)?;
         self.solids.advance_bodies(w)?;
         Ok(())
     }

@@ -323,10 +323,11 @@ impl CellGrid {
         });
     }
 
-    /// Number of particles `j ≠ i` within `radius2` of sorted particle `i`. A branch-free
-    /// count over the contiguous runs of the neighbour cells (the compiler vectorises it).
+    /// Number of particles `j ≠ i` of sorted particle `i` with `r_ij² < reach.r2(i, j)`. A
+    /// branch-free count over the contiguous runs of the neighbour cells (the compiler
+    /// vectorises it).
     #[inline(always)]
-    fn count_within(&self, i: usize, x: &[f64], y: &[f64], radius2: f64) -> u32 {
+    fn count_within<R: Reach>(&self, i: usize, x: &[f64], y: &[f64], reach: &R) -> u32 {
         let (xi, yi) = (x[i], y[i]);
         let mut k = 0u32;
         self.for_each_run(i, |s, e, sx, sy, _| {
@@ -334,10 +335,11 @@ impl CellGrid {
             k += xs
                 .iter()
                 .zip(ys)
-                .map(|(&xj, &yj)| {
+                .enumerate()
+                .map(|(l, (&xj, &yj))| {
                     let dx = xi - (xj + sx);
                     let dy = yi - (yj + sy);
-                    (dx * dx + dy * dy < radius2) as u32
+                    (dx * dx + dy * dy < reach.r2(i, s + l)) as u32
                 })
                 .sum::<u32>();
         });
@@ -516,15 +518,40 @@ impl NeighbourList {
     /// # Panics
     /// If there are more than 2²⁸ particles or more than 2³² − 1 entries.
     pub fn build(&mut self, grid: &CellGrid, x: &[f64], y: &[f64], radius: f64) {
+        self.build_with(grid, x, y, &Uniform(radius * radius));
+    }
+
+    /// Builds the list with a skin per particle: j is listed in row i when
+    /// `r_ij < radius + skin[i] + skin[j]` (m; `skin` in the grid's sorted order). When no
+    /// particle then moves by more than its own skin, every pair that comes within `radius`
+    /// is listed: `r_ij ≥ radius + s_i + s_j` at build time implies `r_ij ≥ radius` after
+    /// displacements of at most s_i and s_j. `radius + 2 max(skin)` must not exceed the grid's
+    /// cell size. Slow particles then carry few extra candidates, where one skin for all
+    /// (the fastest pair's) lists them with the fastest particle's margin.
+    ///
+    /// # Panics
+    /// As [`NeighbourList::build`], and if `skin` is not one per particle.
+    pub fn build_skinned(
+        &mut self,
+        grid: &CellGrid,
+        x: &[f64],
+        y: &[f64],
+        radius: f64,
+        skin: &[f32],
+    ) {
+        assert_eq!(skin.len(), x.len(), "one skin per particle");
+        self.build_with(grid, x, y, &Skinned { radius, skin });
+    }
+
+    fn build_with<R: Reach>(&mut self, grid: &CellGrid, x: &[f64], y: &[f64], reach: &R) {
         let n = x.len();
         assert!(
             n < (1 << INDEX_BITS),
             "too many particles for the neighbour list"
         );
-        let r2 = radius * radius;
-        self.size_rows(grid, n, |i| grid.count_within(i, x, y, r2));
+        self.size_rows(grid, n, |i| grid.count_within(i, x, y, reach));
         let offsets = &self.offsets;
-        fill(grid, x, y, r2, offsets, 0, n, &mut self.entries);
+        fill(grid, x, y, reach, offsets, 0, n, &mut self.entries);
     }
 
     /// Sets the image shifts of `grid`'s periodicity, counts the entries of each of the `n`
@@ -721,14 +748,43 @@ pub trait Positioned {
     fn position(&self) -> [f64; 2];
 }
 
+/// The squared listing radius of a pair (sorted indices).
+trait Reach: Sync {
+    fn r2(&self, i: usize, j: usize) -> f64;
+}
+
+/// One radius for every pair (its square).
+struct Uniform(f64);
+
+impl Reach for Uniform {
+    #[inline(always)]
+    fn r2(&self, _: usize, _: usize) -> f64 {
+        self.0
+    }
+}
+
+/// `radius + skin[i] + skin[j]`.
+struct Skinned<'a> {
+    radius: f64,
+    skin: &'a [f32],
+}
+
+impl Reach for Skinned<'_> {
+    #[inline(always)]
+    fn r2(&self, i: usize, j: usize) -> f64 {
+        let r = self.radius + f64::from(self.skin[i]) + f64::from(self.skin[j]);
+        r * r
+    }
+}
+
 /// Fills the entries of particles `lo..hi` into `out` (which starts at `offsets[lo]`),
 /// splitting the range in two with `rayon::join` (no allocation).
 #[allow(clippy::too_many_arguments)]
-fn fill(
+fn fill<R: Reach>(
     grid: &CellGrid,
     x: &[f64],
     y: &[f64],
-    r2: f64,
+    reach: &R,
     offsets: &[u32],
     lo: usize,
     hi: usize,
@@ -744,9 +800,15 @@ fn fill(
             let count = (offsets[i + 1] - offsets[i]) as usize;
             if count > ROW_MAX {
                 let mut k = k0;
-                grid.for_each_image(i, x, y, r2, |j, code, _, _, _| {
-                    out[k] = j as u32 | (code << INDEX_BITS);
-                    k += 1;
+                grid.for_each_run(i, |s, e, sx, sy, code| {
+                    for j in s..e {
+                        let dx = x[i] - (x[j] + sx);
+                        let dy = y[i] - (y[j] + sy);
+                        if dx * dx + dy * dy < reach.r2(i, j) && j != i {
+                            out[k] = j as u32 | (code << INDEX_BITS);
+                            k += 1;
+                        }
+                    }
                 });
                 k0 += count;
                 continue;
@@ -758,7 +820,7 @@ fn fill(
                 for j in s..e {
                     let dx = xi - (x[j] + sx);
                     let dy = yi - (y[j] + sy);
-                    let hit = (dx * dx + dy * dy < r2) & (j != i);
+                    let hit = (dx * dx + dy * dy < reach.r2(i, j)) & (j != i);
                     row[k.min(ROW_MAX)] = j as u32 | tag;
                     k += hit as usize;
                 }
@@ -772,8 +834,8 @@ fn fill(
     let mid = (lo + hi) / 2;
     let (a, b) = out.split_at_mut((offsets[mid] - offsets[lo]) as usize);
     rayon::join(
-        || fill(grid, x, y, r2, offsets, lo, mid, a),
-        || fill(grid, x, y, r2, offsets, mid, hi, b),
+        || fill(grid, x, y, reach, offsets, lo, mid, a),
+        || fill(grid, x, y, reach, offsets, mid, hi, b),
     );
 }
 
@@ -947,6 +1009,56 @@ mod tests {
             }
             want.sort();
             assert_eq!(got, want, "query point {i} at ({px}, {py})");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// A list with a skin per particle: after each particle moves by at most its own skin
+        /// (in any direction), every pair within the radius is listed; and it lists exactly
+        /// the pairs within radius + s_i + s_j at build time.
+        #[test]
+        fn skinned_list_holds_every_pair_after_moves_within_the_skins(
+            pts in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 2..200),
+            radius in 0.05f64..0.2, max_skin in 0.0f64..0.05, periodic_x in proptest::bool::ANY,
+        ) {
+            let per = Periodicity { x: periodic_x.then_some((0.0, 1.0)), y: None };
+            let mut g = CellGrid::new(per);
+            let x: Vec<f64> = pts.iter().map(|p| p.0).collect();
+            let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            g.build(&x, &y, radius + 2.0 * max_skin).unwrap();
+            let o = g.order().to_vec();
+            let xs: Vec<f64> = o.iter().map(|&k| x[k as usize]).collect();
+            let ys: Vec<f64> = o.iter().map(|&k| y[k as usize]).collect();
+            // Skins and displacements (a fraction of the skin, any direction) in sorted order.
+            let skin: Vec<f32> = o.iter().map(|&k| (pts[k as usize].2 * max_skin) as f32).collect();
+            let angle: Vec<f64> = o.iter().map(|&k| pts[k as usize].3 * std::f64::consts::TAU).collect();
+            let mut list = NeighbourList::new();
+            list.build_skinned(&g, &xs, &ys, radius, &skin);
+            let n = xs.len();
+            for i in 0..n {
+                // Listed at build time: exactly the pairs within radius + s_i + s_j.
+                let mut listed: Vec<usize> = list.row(i).iter().map(|&e| list.decode(e).0).collect();
+                listed.sort();
+                let mut want = vec![];
+                for j in 0..n {
+                    if j == i { continue; }
+                    let r = radius + f64::from(skin[i]) + f64::from(skin[j]);
+                    if brute(&xs, &ys, per, i, r).iter().any(|t| t.0 == j) { want.push(j); }
+                }
+                prop_assert_eq!(&listed, &want, "row {}", i);
+            }
+            // Move every particle by 0.999 of its skin (unwrapped, as within a time step: the
+            // list keeps the periodic images of build time), then compare with brute force.
+            let mx: Vec<f64> = (0..n).map(|k| xs[k] + 0.999 * f64::from(skin[k]) * angle[k].cos()).collect();
+            let my: Vec<f64> = (0..n).map(|k| ys[k] + 0.999 * f64::from(skin[k]) * angle[k].sin()).collect();
+            for i in 0..n {
+                let mut got = vec![];
+                list.for_each(i, &mx, &my, radius * radius, |j, _, _, _| got.push(j));
+                got.sort();
+                let want: Vec<usize> = brute(&mx, &my, per, i, radius).into_iter().map(|t| t.0).collect();
+                prop_assert_eq!(&got, &want, "moved particle {}", i);
+            }
         }
     }
 
