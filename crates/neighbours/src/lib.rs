@@ -323,30 +323,6 @@ impl CellGrid {
         });
     }
 
-    /// Number of particles `j ≠ i` of sorted particle `i` with `r_ij² < reach.r2(i, j)`. A
-    /// branch-free count over the contiguous runs of the neighbour cells (the compiler
-    /// vectorises it).
-    #[inline(always)]
-    fn count_within<R: Reach>(&self, i: usize, x: &[f64], y: &[f64], reach: &R) -> u32 {
-        let (xi, yi) = (x[i], y[i]);
-        let mut k = 0u32;
-        self.for_each_run(i, |s, e, sx, sy, _| {
-            let (xs, ys) = (&x[s..e], &y[s..e]);
-            k += xs
-                .iter()
-                .zip(ys)
-                .enumerate()
-                .map(|(l, (&xj, &yj))| {
-                    let dx = xi - (xj + sx);
-                    let dy = yi - (yj + sy);
-                    (dx * dx + dy * dy < reach.r2(i, s + l)) as u32
-                })
-                .sum::<u32>();
-        });
-        // i itself is in the unshifted run of its own cell, at distance 0.
-        k - 1
-    }
-
     /// Calls `f(start, end, sx, sy, code)` for the contiguous index runs of the (up to nine)
     /// cells around sorted particle `i`, with the periodic shifts to add to x_j and y_j and
     /// their image code.
@@ -491,16 +467,22 @@ const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
 
 /// A Verlet list: for each particle, the particles within `radius` (interaction radius plus
 /// skin) at build time, with their periodic image. Built once per time step from a
-/// [`CellGrid`] (two parallel passes: count, then fill) and used by every pass of every
-/// Runge–Kutta stage, so the pair loops visit ≈ π(r + skin)²/Δx² candidates instead of the
-/// 9 cells' ≈ 9(r + skin)²/Δx².
+/// [`CellGrid`] and used by every pass of every Runge–Kutta stage, so the pair loops visit
+/// ≈ π(r + skin)²/Δx² candidates instead of the 9 cells' ≈ 9(r + skin)²/Δx².
+///
+/// The rows are stored in fixed chunks of [`LIST_CHUNK`] consecutive rows, one buffer each,
+/// filled in parallel in a single scan of the cells (no counting pass first); the buffers keep
+/// their capacity from one build to the next (no allocation in steady state), and the result
+/// does not depend on the number of threads.
 ///
 /// An entry packs the index j (28 bits, up to 268 million particles) and the image codes of
 /// x and y (2 bits each: 0 none, 1 +period, 2 −period).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
-    offsets: Vec<u32>,
-    entries: Vec<u32>,
+    /// Rows `c·LIST_CHUNK .. (c+1)·LIST_CHUNK` one after the other in `chunks[c]`.
+    chunks: Vec<Vec<u32>>,
+    /// End of row i within its chunk.
+    ends: Vec<u32>,
     /// Image shift added to x_j (index: x code) and y_j (index: y code).
     shift_x: [f64; 4],
     shift_y: [f64; 4],
@@ -518,7 +500,7 @@ impl NeighbourList {
     /// # Panics
     /// If there are more than 2²⁸ particles or more than 2³² − 1 entries.
     pub fn build(&mut self, grid: &CellGrid, x: &[f64], y: &[f64], radius: f64) {
-        self.build_with(grid, x, y, &Uniform(radius * radius));
+        self.build_with(grid, x, y, &Uniform(radius));
     }
 
     /// Builds the list with a skin per particle: j is listed in row i when
@@ -549,32 +531,42 @@ impl NeighbourList {
             n < (1 << INDEX_BITS),
             "too many particles for the neighbour list"
         );
-        self.size_rows(grid, n, |i| grid.count_within(i, x, y, reach));
-        let offsets = &self.offsets;
-        fill(grid, x, y, reach, offsets, 0, n, &mut self.entries);
+        self.fill_rows(grid, n, |i, buf| fill_row(grid, x, y, reach, i, buf));
     }
 
-    /// Sets the image shifts of `grid`'s periodicity, counts the entries of each of the `n`
-    /// rows in parallel, turns the counts into offsets and sizes the entries (the common
-    /// first pass of [`NeighbourList::build`] and [`NeighbourList::build_cross`]).
-    fn size_rows(&mut self, grid: &CellGrid, n: usize, count: impl Fn(usize) -> u32 + Sync) {
+    /// Sets the image shifts of `grid`'s periodicity and fills the `n` rows, chunk by chunk
+    /// in parallel: `row(i, buf)` appends row i's entries to its chunk's buffer (the common
+    /// part of [`NeighbourList::build`] and [`NeighbourList::build_cross`]).
+    fn fill_rows(&mut self, grid: &CellGrid, n: usize, row: impl Fn(usize, &mut Vec<u32>) + Sync) {
         let per = grid.periodicity();
         let px = per.x.map_or(0.0, |(l, h)| h - l);
         let py = per.y.map_or(0.0, |(l, h)| h - l);
         self.shift_x = [0.0, px, -px, 0.0];
         self.shift_y = [0.0, py, -py, 0.0];
-        self.offsets.resize(n + 1, 0);
-        self.offsets[0] = 0;
-        self.offsets[1..]
+        self.chunks.resize_with(n.div_ceil(LIST_CHUNK), Vec::new);
+        self.ends.resize(n, 0);
+        self.chunks
             .par_iter_mut()
+            .zip(self.ends.par_chunks_mut(LIST_CHUNK))
             .enumerate()
-            .for_each(|(i, c)| *c = count(i));
-        let mut total: u64 = 0;
-        for c in self.offsets[1..].iter_mut() {
-            total += *c as u64;
-            *c = u32::try_from(total).expect("more than 2^32 neighbour entries");
-        }
-        self.entries.resize(total as usize, 0);
+            .for_each(|(c, (buf, ends))| {
+                buf.clear();
+                for (l, end) in ends.iter_mut().enumerate() {
+                    row(c * LIST_CHUNK + l, buf);
+                    *end = u32::try_from(buf.len()).expect("more than 2^32 entries in a chunk");
+                }
+            });
+    }
+
+    /// Chunk, start and end (within the chunk) of row `i`.
+    #[inline(always)]
+    fn span(&self, i: usize) -> (usize, usize, usize) {
+        let start = if i.is_multiple_of(LIST_CHUNK) {
+            0
+        } else {
+            self.ends[i - 1] as usize
+        };
+        (i / LIST_CHUNK, start, self.ends[i] as usize)
     }
 
     /// Builds a *cross* list: for each query point `(qx[i], qy[i])`, the particles of `grid`
@@ -614,15 +606,12 @@ impl NeighbourList {
             "periodic query coordinates must be wrapped into [lo, hi)"
         );
         let r2 = radius * radius;
-        let n = qx.len();
-        self.size_rows(grid, n, |i| {
-            let mut k = 0u32;
-            grid.for_each_image_of_point(qx[i], qy[i], x, y, r2, |_, _, _, _, _| k += 1);
-            k
+        self.fill_rows(grid, qx.len(), |i, buf| {
+            grid.for_each_image_of_point(qx[i], qy[i], x, y, r2, |j, code, _, _, _| {
+                let j = map.map_or(j as u32, |m| m[j]);
+                buf.push(j | (code << INDEX_BITS));
+            });
         });
-        let offsets = &self.offsets;
-        let entries = &mut self.entries;
-        fill_cross(grid, x, y, map, qx, qy, r2, offsets, 0, n, entries);
     }
 
     /// The listed particles of query point `i` (at its *current* position `(xi, yi)`) within
@@ -637,9 +626,7 @@ impl NeighbourList {
         data: &'a [T],
         radius2: f64,
     ) -> impl Iterator<Item = (usize, &'a T, f64, f64, f64)> + 'a {
-        let s = self.offsets[i] as usize;
-        let e = self.offsets[i + 1] as usize;
-        self.entries[s..e].iter().filter_map(move |&en| {
+        self.row(i).iter().filter_map(move |&en| {
             let (j, sx, sy) = self.decode(en);
             let d = &data[j];
             let [xj, yj] = d.position();
@@ -652,7 +639,8 @@ impl NeighbourList {
     /// Number of entries of query point / particle `i`.
     #[inline]
     pub fn count(&self, i: usize) -> usize {
-        (self.offsets[i + 1] - self.offsets[i]) as usize
+        let (_, s, e) = self.span(i);
+        e - s
     }
 
     /// The raw entries of row `i` (query point or particle), in visiting order; decode each
@@ -660,7 +648,8 @@ impl NeighbourList {
     /// (the distance test is then theirs to make).
     #[inline(always)]
     pub fn row(&self, i: usize) -> &[u32] {
-        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+        let (c, s, e) = self.span(i);
+        &self.chunks[c][s..e]
     }
 
     /// Index j and periodic shifts (added to x_j, y_j; m) of a list entry.
@@ -675,7 +664,7 @@ impl NeighbourList {
 
     /// Number of particles the list was built for.
     pub fn len(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
+        self.ends.len()
     }
 
     /// True when built for no particle.
@@ -685,12 +674,12 @@ impl NeighbourList {
 
     /// Total number of entries (ordered pairs).
     pub fn pairs(&self) -> usize {
-        self.entries.len()
+        self.chunks.iter().map(Vec::len).sum()
     }
 
     /// Heap bytes held (for memory reports).
     pub fn heap_bytes(&self) -> usize {
-        4 * (self.offsets.capacity() + self.entries.capacity())
+        4 * (self.ends.capacity() + self.chunks.iter().map(Vec::capacity).sum::<usize>())
     }
 
     /// Calls `f(j, dx, dy, r2)` for the listed neighbours of `i` that are within `radius2` at
@@ -705,9 +694,7 @@ impl NeighbourList {
         mut f: F,
     ) {
         let (xi, yi) = (x[i], y[i]);
-        let s = self.offsets[i] as usize;
-        let e = self.offsets[i + 1] as usize;
-        for &en in &self.entries[s..e] {
+        for &en in self.row(i) {
             let (j, sx, sy) = self.decode(en);
             let dx = xi - (x[j] + sx);
             let dy = yi - (y[j] + sy);
@@ -729,9 +716,7 @@ impl NeighbourList {
         radius2: f64,
     ) -> impl Iterator<Item = (usize, &'a T, f64, f64, f64)> + 'a {
         let [xi, yi] = data[i].position();
-        let s = self.offsets[i] as usize;
-        let e = self.offsets[i + 1] as usize;
-        self.entries[s..e].iter().filter_map(move |&en| {
+        self.row(i).iter().filter_map(move |&en| {
             let (j, sx, sy) = self.decode(en);
             let d = &data[j];
             let [xj, yj] = d.position();
@@ -748,18 +733,29 @@ pub trait Positioned {
     fn position(&self) -> [f64; 2];
 }
 
-/// The squared listing radius of a pair (sorted indices).
+/// The squared listing radius of a pair (sorted indices): `(base(i) + skins[j])²`, or
+/// `base(i)²` without skins.
 trait Reach: Sync {
-    fn r2(&self, i: usize, j: usize) -> f64;
+    fn r2(&self, i: usize, j: usize) -> f64 {
+        let r = self.base(i) + self.skins().map_or(0.0, |s| f64::from(s[j]));
+        r * r
+    }
+    /// The radius plus particle i's skin (m).
+    fn base(&self, i: usize) -> f64;
+    /// Every particle's skin, if any.
+    fn skins(&self) -> Option<&[f32]>;
 }
 
-/// One radius for every pair (its square).
+/// One radius for every pair.
 struct Uniform(f64);
 
 impl Reach for Uniform {
     #[inline(always)]
-    fn r2(&self, _: usize, _: usize) -> f64 {
+    fn base(&self, _: usize) -> f64 {
         self.0
+    }
+    fn skins(&self) -> Option<&[f32]> {
+        None
     }
 }
 
@@ -771,110 +767,80 @@ struct Skinned<'a> {
 
 impl Reach for Skinned<'_> {
     #[inline(always)]
-    fn r2(&self, i: usize, j: usize) -> f64 {
-        let r = self.radius + f64::from(self.skin[i]) + f64::from(self.skin[j]);
-        r * r
+    fn base(&self, i: usize) -> f64 {
+        self.radius + f64::from(self.skin[i])
+    }
+    fn skins(&self) -> Option<&[f32]> {
+        Some(self.skin)
     }
 }
 
-/// Fills the entries of particles `lo..hi` into `out` (which starts at `offsets[lo]`),
-/// splitting the range in two with `rayon::join` (no allocation).
-#[allow(clippy::too_many_arguments)]
-fn fill<R: Reach>(
+/// Rows per chunk of a [`NeighbourList`] (the unit of parallel work of a build).
+pub const LIST_CHUNK: usize = 256;
+
+/// Appends the row of sorted particle `i` (the particles j ≠ i with r_ij² < reach.r2(i, j)
+/// around it) to `buf`.
+#[inline(always)]
+fn fill_row<R: Reach>(
     grid: &CellGrid,
     x: &[f64],
     y: &[f64],
     reach: &R,
-    offsets: &[u32],
-    lo: usize,
-    hi: usize,
-    out: &mut [u32],
+    i: usize,
+    buf: &mut Vec<u32>,
 ) {
-    if hi - lo <= 2048 {
-        // Branch-free: every candidate is written at the row's cursor, which advances only on
-        // a hit (a branch on the distance test is mispredicted about once in four candidates).
-        // The row is assembled in `row`, one slot longer than the row's count.
-        let mut row = [0u32; ROW_MAX + 1];
-        let mut k0 = 0;
-        for i in lo..hi {
-            let count = (offsets[i + 1] - offsets[i]) as usize;
-            if count > ROW_MAX {
-                let mut k = k0;
-                grid.for_each_run(i, |s, e, sx, sy, code| {
-                    for j in s..e {
-                        let dx = x[i] - (x[j] + sx);
-                        let dy = y[i] - (y[j] + sy);
-                        if dx * dx + dy * dy < reach.r2(i, j) && j != i {
-                            out[k] = j as u32 | (code << INDEX_BITS);
-                            k += 1;
-                        }
-                    }
-                });
-                k0 += count;
-                continue;
-            }
-            let (xi, yi) = (x[i], y[i]);
-            let mut k = 0usize;
-            grid.for_each_run(i, |s, e, sx, sy, code| {
-                let tag = code << INDEX_BITS;
-                for j in s..e {
-                    let dx = xi - (x[j] + sx);
-                    let dy = yi - (y[j] + sy);
-                    let hit = (dx * dx + dy * dy < reach.r2(i, j)) & (j != i);
-                    row[k.min(ROW_MAX)] = j as u32 | tag;
-                    k += hit as usize;
+    // Branch-free: every candidate is written at the row's cursor, which advances only on a
+    // hit (a branch on the distance test is mispredicted about once in four candidates). The
+    // row is assembled in `row`, one slot longer than the longest row taken this way.
+    let mut row = [0u32; ROW_MAX + 1];
+    let (xi, yi) = (x[i], y[i]);
+    let mut k = 0usize;
+    let base = reach.base(i);
+    let skin = reach.skins();
+    grid.for_each_run(i, |s, e, sx, sy, code| {
+        let tag = code << INDEX_BITS;
+        let (xs, ys) = (&x[s..e], &y[s..e]);
+        let mut put = |l: usize, hit: bool| {
+            let j = s + l;
+            row[k.min(ROW_MAX)] = j as u32 | tag;
+            k += (hit & (j != i)) as usize;
+        };
+        // Slices and zips: no bounds checks in the loop.
+        match skin {
+            None => {
+                let r2 = base * base;
+                for (l, (&xj, &yj)) in xs.iter().zip(ys).enumerate() {
+                    let (dx, dy) = (xi - (xj + sx), yi - (yj + sy));
+                    put(l, dx * dx + dy * dy < r2);
                 }
-            });
-            debug_assert_eq!(k, count);
-            out[k0..k0 + count].copy_from_slice(&row[..count]);
-            k0 += count;
+            }
+            Some(sk) => {
+                for (l, ((&xj, &yj), &sj)) in xs.iter().zip(ys).zip(&sk[s..e]).enumerate() {
+                    let (dx, dy) = (xi - (xj + sx), yi - (yj + sy));
+                    let r = base + f64::from(sj);
+                    put(l, dx * dx + dy * dy < r * r);
+                }
+            }
         }
+    });
+    if k <= ROW_MAX {
+        buf.extend_from_slice(&row[..k]);
         return;
     }
-    let mid = (lo + hi) / 2;
-    let (a, b) = out.split_at_mut((offsets[mid] - offsets[lo]) as usize);
-    rayon::join(
-        || fill(grid, x, y, reach, offsets, lo, mid, a),
-        || fill(grid, x, y, reach, offsets, mid, hi, b),
-    );
+    // A longer row (a crowded cloud): again, branching.
+    grid.for_each_run(i, |s, e, sx, sy, code| {
+        for j in s..e {
+            let dx = xi - (x[j] + sx);
+            let dy = yi - (y[j] + sy);
+            if dx * dx + dy * dy < reach.r2(i, j) && j != i {
+                buf.push(j as u32 | (code << INDEX_BITS));
+            }
+        }
+    });
 }
 
-/// Longest row [`fill`] assembles branch-free (longer rows take the branching path).
+/// Longest row [`fill_row`] assembles branch-free (longer rows take the branching path).
 const ROW_MAX: usize = 255;
-
-/// As [`fill`], for [`NeighbourList::build_cross`].
-#[allow(clippy::too_many_arguments)]
-fn fill_cross(
-    grid: &CellGrid,
-    x: &[f64],
-    y: &[f64],
-    map: Option<&[u32]>,
-    qx: &[f64],
-    qy: &[f64],
-    r2: f64,
-    offsets: &[u32],
-    lo: usize,
-    hi: usize,
-    out: &mut [u32],
-) {
-    if hi - lo <= 2048 {
-        let mut k = 0;
-        for i in lo..hi {
-            grid.for_each_image_of_point(qx[i], qy[i], x, y, r2, |j, code, _, _, _| {
-                let j = map.map_or(j as u32, |m| m[j]);
-                out[k] = j | (code << INDEX_BITS);
-                k += 1;
-            });
-        }
-        return;
-    }
-    let mid = (lo + hi) / 2;
-    let (a, b) = out.split_at_mut((offsets[mid] - offsets[lo]) as usize);
-    rayon::join(
-        || fill_cross(grid, x, y, map, qx, qy, r2, offsets, lo, mid, a),
-        || fill_cross(grid, x, y, map, qx, qy, r2, offsets, mid, hi, b),
-    );
-}
 
 #[cfg(test)]
 mod tests {
@@ -939,6 +905,21 @@ mod tests {
             listed.sort();
             assert_eq!(listed, want, "list of particle {i}");
         }
+    }
+
+    /// Rows longer than the branch-free buffer (300 particles all within reach of each other)
+    /// are listed whole, across several chunks of rows.
+    #[test]
+    fn crowded_rows_are_listed_whole() {
+        let mut rng = 12345u64;
+        let mut next = || {
+            rng = rng
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (x, y): (Vec<f64>, Vec<f64>) = (0..300).map(|_| (0.1 * next(), 0.1 * next())).unzip();
+        check(x, y, Periodicity::default(), 0.2, 0.01);
     }
 
     #[test]
