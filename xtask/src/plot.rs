@@ -87,6 +87,9 @@ pub struct Chart {
     pub notes: Vec<(f64, f64, String)>,
     /// Legend position.
     pub legend: Legend,
+    /// The y range `(lo, hi)` instead of the data's padded range (e.g. to leave room for the
+    /// legend above the data); `None` by default.
+    pub y_range: Option<(f64, f64)>,
 }
 
 impl Chart {
@@ -101,6 +104,7 @@ impl Chart {
             series: Vec::new(),
             notes: Vec::new(),
             legend: Legend::UpperRight,
+            y_range: None,
         }
     }
 
@@ -215,8 +219,20 @@ pub fn tick(v: f64) -> String {
     }
 }
 
-fn log_tick(v: f64) -> String {
-    format!("{v:.0e}")
+/// The label of a tick at `v` on a log axis spanning `decades`: every tick on an axis of
+/// less than a decade, else only 1, 2 and 5 × 10^k (the others crowd into each other at the
+/// top of a decade).
+fn log_tick(v: f64, decades: f64) -> String {
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    let keep = decades < 1.0
+        || [1.0, 2.0, 5.0, 10.0]
+            .iter()
+            .any(|m| (mantissa - m).abs() < 1e-6);
+    if keep {
+        format!("{v:.0e}")
+    } else {
+        String::new()
+    }
 }
 
 /// The range `[lo, hi]` of `values` padded by 5 % (linear) or a tenth of a decade (log),
@@ -262,7 +278,9 @@ pub fn draw(path: &Path, chart: &Chart) -> anyhow::Result<()> {
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p.1));
     let (x0, x1) = padded_range(xs, chart.log_x);
-    let (y0, y1) = padded_range(ys, chart.log_y);
+    let (y0, y1) = chart
+        .y_range
+        .unwrap_or_else(|| padded_range(ys, chart.log_y));
     match (chart.log_x, chart.log_y) {
         (false, false) => draw_in(&root, chart, x0..x1, y0..y1)?,
         (false, true) => draw_in(&root, chart, x0..x1, (y0..y1).log_scale())?,
@@ -292,10 +310,15 @@ where
         .y_label_area_size(85)
         .build_cartesian_2d(x, y)
         .map_err(err)?;
-    let xf = if c.log_x { log_tick } else { tick };
-    let yf = if c.log_y { log_tick } else { tick };
-    let fx = |v: &f64| xf(*v);
-    let fy = |v: &f64| yf(*v);
+    let (xd, yd) = {
+        let (x, y) = (ch.x_range(), ch.y_range());
+        (
+            (x.end / x.start).log10().abs(),
+            (y.end / y.start).log10().abs(),
+        )
+    };
+    let fx = |v: &f64| if c.log_x { log_tick(*v, xd) } else { tick(*v) };
+    let fy = |v: &f64| if c.log_y { log_tick(*v, yd) } else { tick(*v) };
     ch.configure_mesh()
         .x_desc(&c.x_label)
         .y_desc(&c.y_label)
@@ -473,6 +496,11 @@ mod tests {
         assert_eq!(tick(0.25), "0.25");
         assert_eq!(tick(2.0), "2");
         assert_eq!(tick(1e-6), "1.0e-6");
+        // Over a decade or more only 1, 2, 5 × 10^k are labelled; below a decade, all.
+        assert_eq!(log_tick(2e-2, 2.0), "2e-2");
+        assert_eq!(log_tick(1e3, 2.0), "1e3");
+        assert_eq!(log_tick(3e-2, 2.0), "");
+        assert_eq!(log_tick(3e-2, 0.5), "3e-2");
         assert_eq!(colormap(0.0), RGBColor(68, 1, 84));
         assert_eq!(colormap(1.0), RGBColor(253, 231, 37));
     }
