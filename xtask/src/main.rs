@@ -14,6 +14,7 @@ mod plot;
 mod reference;
 mod registry;
 mod report;
+mod schemes;
 mod sim;
 
 use clap::{Parser, Subcommand};
@@ -41,11 +42,16 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// The speed report of issue 14: the peers' dam-break scene (`dam_break_koshizuka`) at
-    /// 5 000 and 20 000 particles, wall time, steps, particle-steps/s and front RMS beside
-    /// SPHinXsys, DualSPHysics and PySPH, into target/bench/{report.md, results.json, *.png}.
-    /// Run it on an idle machine (nothing else building or running).
+    /// The speed report of issue 14: each speed scene at its full-tier resolutions under every
+    /// scheme option (wall time, steps, particle-steps/s, errors, `<id>_speed.png`) into
+    /// target/bench/{report.md, results.json, *.png}. By default the peers' dam-break scene
+    /// (`dam_break_koshizuka`, 5 000 and 20 000 particles) beside SPHinXsys, DualSPHysics and
+    /// PySPH. Run it on an idle machine (nothing else building or running).
     Bench {
+        /// Speed scenes to run, by the id of their default case (comma-separated), each with
+        /// its scheme variants: dam_break_koshizuka.
+        #[arg(long, value_delimiter = ',', default_value = "dam_break_koshizuka")]
+        only: Vec<String>,
         /// Output directory (default: `<workspace>/target/bench`).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -56,18 +62,24 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let (tier, only, out, default_dir) = match cli.command {
         Command::Validate { tier, only, out } => (tier, only, out, "validation"),
-        Command::Bench { out } => (
-            registry::Tier::Full,
-            // The speed scene and its scheme variants, as registered (the default last).
-            registry::all()
-                .iter()
-                .map(|c| c.id())
-                .filter(|id| id.starts_with("dam_break_koshizuka"))
-                .map(String::from)
-                .collect(),
-            out,
-            "bench",
-        ),
+        Command::Bench { only, out } => {
+            // Each speed scene and its scheme variants, as registered (the default last).
+            let all = registry::all();
+            let mut ids = Vec::new();
+            for scene in &only {
+                match schemes::family_ids(&all, scene) {
+                    Some(f) => ids.extend(f.into_iter().map(String::from)),
+                    None => {
+                        eprintln!(
+                            "bench: `{scene}` is not a speed scene; the speed scenes: {}",
+                            schemes::families(&all).join(", ")
+                        );
+                        return ExitCode::from(2);
+                    }
+                }
+            }
+            (registry::Tier::Full, ids, out, "bench")
+        }
     };
     eprintln!(
         "pair loops: {} instruction set (MAREA_SIMD=portable forces the portable one)",

@@ -118,26 +118,33 @@ pub trait ValidationCase: Sync {
 }
 
 /// Every registered case, in report order. Add a case here (and its module in
-/// [`crate::cases`]).
+/// [`crate::cases`]). A case with scheme options ([`crate::schemes::SchemeCase`]) is added
+/// with its variants by [`crate::schemes::family`].
 pub fn all() -> Vec<&'static dyn ValidationCase> {
     use crate::cases::*;
-    vec![
-        &taylor_green::TaylorGreen,
+    use crate::schemes;
+    let mut v: Vec<&'static dyn ValidationCase> = Vec::new();
+    // A case with scheme options comes after its variants (crate::schemes::family): its speed
+    // plot draws every scheme run before it.
+    v.extend([
+        &taylor_green::TaylorGreen as &dyn ValidationCase,
         &elliptic_patch::EllipticPatch,
         &rotating_square::RotatingSquare,
         &hydrostatic::Hydrostatic,
         &poiseuille::Poiseuille,
         &couette::Couette,
         &dam_break_tall::DAM_BREAK_TALL,
-        &dam_break_tall::DAM_BREAK_KOSHIZUKA_STEP_START,
-        &dam_break_tall::DAM_BREAK_KOSHIZUKA_WENDLAND,
-        &dam_break_tall::DAM_BREAK_KOSHIZUKA_FAST,
-        &dam_break_tall::DAM_BREAK_KOSHIZUKA_CFL2,
-        &dam_break_tall::DAM_BREAK_KOSHIZUKA_CFL2_STEP_START,
+    ]);
+    v.extend(schemes::family(
+        &dam_break_tall::KOSHIZUKA_VARIANTS,
         &dam_break_tall::DAM_BREAK_KOSHIZUKA,
-        &dam_break::DamBreak,
+    ));
+    v.extend([
+        &dam_break::DamBreak as &dyn ValidationCase,
         &dam_break::DamBreakRe1000,
-        &standing_wave::StandingWaveCase,
+    ]);
+    v.extend([
+        &standing_wave::StandingWaveCase as &dyn ValidationCase,
         &standing_wave::StandingWaveRe2000,
         &energy_budget::EnergyBudget,
         &standing_wave_energy::StandingWaveEnergy,
@@ -149,5 +156,6 @@ pub fn all() -> Vec<&'static dyn ValidationCase> {
         &body_drop::BodyDrop,
         &water_entry::WaterEntry,
         &wave_packet_body::WavePacketBody,
-    ]
+    ]);
+    v
 }

@@ -18,9 +18,10 @@ use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, Style};
 use crate::reference;
 use crate::registry::{Curve, Plot, Run, Tier, ValidationCase};
+use crate::schemes::{self, DEFAULT, Scheme, SchemeCase, Variant};
 use crate::sim::CaseSim;
 use std::path::Path;
-use std::sync::Mutex;
+use std::sync::{LazyLock, Mutex};
 
 /// A tall dam-break case (column a × 2a, n² = 2) measured by its surge front against
 /// Martin & Moyce 1952: the laboratory scale of CASES.md and the peers' speed scene.
@@ -37,11 +38,8 @@ pub struct DamBreakTall {
     peers: &'static [Peer],
     /// The case file (`cases/<file>.ron`).
     file: &'static str,
-    /// Scheme options set on the case file (`--set` pairs): a variant of the same scene.
-    sets: &'static [(&'static str, &'static str)],
-    /// The scheme, for plot legends.
-    scheme: &'static str,
-    /// Known failures of this scene (see [`ValidationCase::known_failures`]).
+    /// Known failures of this scene (see [`ValidationCase::known_failures`]), with every
+    /// scheme option.
     known: &'static [(&'static str, &'static str)],
 }
 
@@ -69,8 +67,6 @@ pub const DAM_BREAK_TALL: DamBreakTall = DamBreakTall {
     full_to_end: true,
     peers: &[],
     file: "dam_break_tall",
-    sets: &[],
-    scheme: "δ-SPH, RK4, Gaussian",
     known: &[],
 };
 
@@ -89,79 +85,15 @@ pub const DAM_BREAK_KOSHIZUKA: DamBreakTall = DamBreakTall {
     full_to_end: false,
     peers: KOSHIZUKA_PEERS,
     file: "dam_break_koshizuka",
-    sets: &[],
-    scheme: "δ-SPH, RK4, Gaussian h/Δx = 1.33 (default)",
     known: KOSHIZUKA_FRONT_AT_100,
 };
 
-/// The speed scene with the δ-term's density gradient computed once per step
-/// (`numerics.density_gradient: StepStart`, issue 14 item 5).
-pub const DAM_BREAK_KOSHIZUKA_STEP_START: DamBreakTall = DamBreakTall {
-    id: "dam_break_koshizuka_step_start",
-    title: "Speed scene of the peers (as dam_break_koshizuka) with the density gradient of the \
-            δ-term computed once per step (numerics.density_gradient: StepStart).",
-    scheme: "δ-SPH, RK4, Gaussian, gradient once per step",
-    sets: &[("numerics.density_gradient", "StepStart")],
-    quick: &[],
-    ..DAM_BREAK_KOSHIZUKA
-};
-
-/// The speed scene with the Wendland C2 kernel at h/Δx = 1.5 (support 3Δx: about 28
-/// neighbours instead of 50; issue 14 item 5).
-pub const DAM_BREAK_KOSHIZUKA_WENDLAND: DamBreakTall = DamBreakTall {
-    id: "dam_break_koshizuka_wendland",
-    title: "Speed scene of the peers (as dam_break_koshizuka) with the Wendland C2 kernel at \
-            h/Δx = 1.5 (support 3Δx, about 28 neighbours).",
-    scheme: "δ-SPH, RK4, Wendland C2 h/Δx = 1.5",
-    sets: &[
-        ("numerics.kernel", "WendlandC2"),
-        ("numerics.h_over_dx", "1.5"),
-    ],
-    quick: &[],
-    ..DAM_BREAK_KOSHIZUKA
-};
-
-/// The speed scene with both options above: Wendland C2 at h/Δx = 1.5 and the density
-/// gradient once per step.
-pub const DAM_BREAK_KOSHIZUKA_FAST: DamBreakTall = DamBreakTall {
-    id: "dam_break_koshizuka_fast",
-    title: "Speed scene of the peers (as dam_break_koshizuka) with Wendland C2 at h/Δx = 1.5 \
-            and the density gradient once per step.",
-    scheme: "δ-SPH, RK4, Wendland C2 h/Δx = 1.5, gradient once per step",
-    sets: &[
-        ("numerics.kernel", "WendlandC2"),
-        ("numerics.h_over_dx", "1.5"),
-        ("numerics.density_gradient", "StepStart"),
-    ],
-    quick: &[],
-    ..DAM_BREAK_KOSHIZUKA
-};
-
-/// The speed scene at CFL 2 (RK4's acoustic step twice the default), to measure how far the
-/// integrator's stability reaches on an impact.
-pub const DAM_BREAK_KOSHIZUKA_CFL2: DamBreakTall = DamBreakTall {
-    id: "dam_break_koshizuka_cfl2",
-    title: "Speed scene of the peers (as dam_break_koshizuka) at CFL 2 (Δt = 2 h/(c0 + |u|max)).",
-    scheme: "δ-SPH, RK4 at CFL 2, Gaussian",
-    sets: &[("numerics.cfl", "2.0")],
-    quick: &[],
-    ..DAM_BREAK_KOSHIZUKA
-};
-
-/// The speed scene at CFL 2 with the density gradient once per step (the Gaussian kernel of
-/// the thesis kept).
-pub const DAM_BREAK_KOSHIZUKA_CFL2_STEP_START: DamBreakTall = DamBreakTall {
-    id: "dam_break_koshizuka_cfl2_step_start",
-    title: "Speed scene of the peers (as dam_break_koshizuka) at CFL 2 with the density \
-            gradient once per step.",
-    scheme: "δ-SPH, RK4 at CFL 2, Gaussian, gradient once per step",
-    sets: &[
-        ("numerics.cfl", "2.0"),
-        ("numerics.density_gradient", "StepStart"),
-    ],
-    quick: &[],
-    ..DAM_BREAK_KOSHIZUKA
-};
+/// The speed scene under each scheme option of [`schemes::OPTIONS`] (issue 14 item 5):
+/// `dam_break_koshizuka_step_start`, `_wendland`, `_fast` (Wendland + StepStart), `_cfl2`
+/// and `_cfl2_step_start`, full tier only, registered before [`DAM_BREAK_KOSHIZUKA`], which
+/// draws them in its speed plot.
+pub static KOSHIZUKA_VARIANTS: LazyLock<Vec<Variant>> =
+    LazyLock::new(|| schemes::variants(&DAM_BREAK_KOSHIZUKA));
 
 /// A peer code's figures on the speed scene (issue 14's table, measured on this machine
 /// kind), at each size it was run.
@@ -216,20 +148,16 @@ const ATTACHED_NEIGHBOURS: usize = 2;
 /// resolution and tier (CASES.md states the band for a/Δx ∈ {25, 50, 100}).
 const RMS_GATE: f64 = 0.17;
 
-/// One run of a case of this module in this process: for the change from the next coarser
-/// run (the harness runs the resolutions coarsest first) and for the speed plot.
+/// One run of a case of this module in this process, for the change from the next coarser
+/// run (the harness runs the resolutions coarsest first); the speed plot reads
+/// [`schemes`]' records.
 struct Record {
     id: &'static str,
-    file: &'static str,
-    scheme: &'static str,
     divisions: u32,
-    particles: usize,
-    wall_s: f64,
     /// T = t √(2g/a) the run was meant to reach.
     t_end_star: f64,
     /// Front RMS over T ≤ 3 (of the part run, when the run stopped).
     rms: f64,
-    completed: bool,
     front: Curve,
 }
 
@@ -300,7 +228,27 @@ impl ValidationCase for DamBreakTall {
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
-        let mut s = CaseSim::start_with(self.file, divisions, self.sets)?;
+        schemes::run(self, self.id, &DEFAULT, tier, divisions)
+    }
+
+    fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
+        let mut plots = self.plots_as(self.id, runs, dir)?;
+        if let Some(p) = self.peers_plot(runs, dir)? {
+            plots.push(p);
+        }
+        Ok(plots)
+    }
+}
+
+impl SchemeCase for DamBreakTall {
+    fn run_scheme(
+        &self,
+        id: &'static str,
+        scheme: &'static Scheme,
+        tier: Tier,
+        divisions: u32,
+    ) -> anyhow::Result<Run> {
+        let mut s = CaseSim::start_with(self.file, divisions, scheme.sets)?;
         let a = s.constant("a", self.a);
         let g = s.constant("g", 9.81);
         let scale = (2.0 * g / a).sqrt(); // T = t · scale
@@ -331,7 +279,7 @@ impl ValidationCase for DamBreakTall {
         if let Some(msg) = &error {
             eprintln!(
                 "{:<16} N={divisions:<4} stopped at t √(2g/a) = {:.3}: {msg}",
-                self.id(),
+                id,
                 s.time() * scale
             );
         }
@@ -434,9 +382,7 @@ impl ValidationCase for DamBreakTall {
         if let Some(coarser) = records
             .iter()
             .filter(|h| {
-                h.id == self.id
-                    && h.divisions < divisions
-                    && (h.t_end_star - t_end_star).abs() < 1e-9
+                h.id == id && h.divisions < divisions && (h.t_end_star - t_end_star).abs() < 1e-9
             })
             .max_by_key(|h| h.divisions)
         {
@@ -460,15 +406,10 @@ impl ValidationCase for DamBreakTall {
             ));
         }
         records.push(Record {
-            id: self.id,
-            file: self.file,
-            scheme: self.scheme,
+            id,
             divisions,
-            particles: run.particles,
-            wall_s: run.wall_s,
             t_end_star,
             rms: rms3,
-            completed: error.is_none(),
             front: z.clone(),
         });
         run.series.insert("front".into(), z);
@@ -477,8 +418,7 @@ impl ValidationCase for DamBreakTall {
         Ok(run)
     }
 
-    fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
-        let id = self.id;
+    fn plots_as(&self, id: &str, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
         let mut c = Chart::new(
             &format!("{id}: surge front, n² = 2 (Martin & Moyce 1952)"),
             "T = t √(2g/a)",
@@ -507,9 +447,6 @@ impl ValidationCase for DamBreakTall {
                 "{id}: front z/a against t √(2g/a), experiment (points) and δ-SPH toe (lines)"
             ),
         }];
-        if let Some(p) = self.peers_plot(runs, dir)? {
-            plots.push(p);
-        }
         if let Some(r) = runs.iter().max_by_key(|r| r.divisions) {
             let t = r.metric("t_star_reached").unwrap_or(f64::NAN);
             let file = format!("{id}_particles.png");
@@ -529,6 +466,15 @@ impl ValidationCase for DamBreakTall {
         }
         Ok(plots)
     }
+
+    fn speed_metric(&self) -> (&'static str, &'static str) {
+        ("front_rms_t3", "front RMS vs Martin & Moyce")
+    }
+
+    /// The ledger of the scene holds for every scheme option (its figures name each).
+    fn scheme_known_failures(&self, _: &Scheme) -> &'static [(&'static str, &'static str)] {
+        self.known
+    }
 }
 
 impl DamBreakTall {
@@ -540,48 +486,26 @@ impl DamBreakTall {
             .map(|r| r.divisions)
             .filter(|&n| self.peers.iter().any(|p| p.at(n).is_some()))
             .collect();
-        // Drawn once, by the default scheme's case (run after its variants).
-        if sizes.is_empty() || !self.sets.is_empty() {
+        if sizes.is_empty() {
             return Ok(None);
         }
-        let mut c = Chart::new(
-            &format!("{}: front RMS (t √(2g/a) ≤ 3) against wall time", self.id),
-            "wall time (s), 2 cores",
-            "front RMS vs Martin & Moyce",
-        );
-        c.log_x = true;
-        c.legend = Legend::LowerRight;
         // Every scheme of this scene run so far in the process, one curve each (the default
-        // case comes last in the registry, so its plot holds them all).
-        let records = RECORDS.lock().unwrap_or_else(|e| e.into_inner());
-        let speed: Vec<&Record> = records
-            .iter()
-            .filter(|r| r.file == self.file && sizes.contains(&r.divisions))
-            .collect();
-        let mut schemes: Vec<&str> = Vec::new();
-        for r in &speed {
-            if !schemes.contains(&r.scheme) {
-                schemes.push(r.scheme);
-            }
-        }
-        for (k, scheme) in schemes.iter().enumerate() {
-            let mut pts: Vec<(f64, f64, usize)> = speed
-                .iter()
-                .filter(|r| r.scheme == *scheme && r.completed)
-                .map(|r| (r.wall_s, r.rms, r.particles))
-                .collect();
-            pts.sort_by_key(|p| p.2);
-            for p in &pts {
-                c.notes.push((p.0, p.1, format!("  {}", p.2)));
-            }
-            c = c.with(
-                &format!("marea: {scheme}"),
-                pts.iter().map(|p| (p.0, p.1)).collect(),
-                plot::palette(k),
-                Style::LinePoints,
-            );
-        }
-        let offset = schemes.len();
+        // case comes last in the registry, so its plot holds them all), points labelled with
+        // the number of particles (the peers' sizes).
+        let (metric, y_label) = self.speed_metric();
+        let curves = schemes::speed_curves(self.id, metric, |n| sizes.contains(&n));
+        let mut c = schemes::speed_chart(
+            &format!("{}: front RMS (t √(2g/a) ≤ 3) against wall time", self.id),
+            y_label,
+            "marea: RK4, ",
+            &curves,
+            |p| format!("  {}", p.particles),
+        );
+        // The RMS spans 0.14–0.17: a linear axis reads better than a log one.
+        c.log_y = false;
+        c.y_range = None;
+        c.legend = Legend::LowerRight;
+        let offset = curves.len();
         for (k, peer) in self.peers.iter().enumerate() {
             let pts: Vec<(f64, f64)> = peer
                 .runs
