@@ -49,7 +49,8 @@ enum Command {
     /// PySPH. Run it on an idle machine (nothing else building or running).
     Bench {
         /// Speed scenes to run, by the id of their default case (comma-separated), each with
-        /// its scheme variants: dam_break_koshizuka.
+        /// its scheme variants: dam_break_koshizuka, taylor_green, elliptic_patch,
+        /// standing_wave.
         #[arg(long, value_delimiter = ',', default_value = "dam_break_koshizuka")]
         only: Vec<String>,
         /// Output directory (default: `<workspace>/target/bench`).

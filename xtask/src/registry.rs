@@ -126,10 +126,16 @@ pub fn all() -> Vec<&'static dyn ValidationCase> {
     let mut v: Vec<&'static dyn ValidationCase> = Vec::new();
     // A case with scheme options comes after its variants (crate::schemes::family): its speed
     // plot draws every scheme run before it.
-    v.extend([
-        &taylor_green::TaylorGreen as &dyn ValidationCase,
+    v.extend(schemes::family(
+        &taylor_green::VARIANTS,
+        &taylor_green::TaylorGreen,
+    ));
+    v.extend(schemes::family(
+        &elliptic_patch::VARIANTS,
         &elliptic_patch::EllipticPatch,
-        &rotating_square::RotatingSquare,
+    ));
+    v.extend([
+        &rotating_square::RotatingSquare as &dyn ValidationCase,
         &hydrostatic::Hydrostatic,
         &poiseuille::Poiseuille,
         &couette::Couette,
@@ -143,9 +149,12 @@ pub fn all() -> Vec<&'static dyn ValidationCase> {
         &dam_break::DamBreak as &dyn ValidationCase,
         &dam_break::DamBreakRe1000,
     ]);
+    v.extend(schemes::family(
+        &standing_wave::VARIANTS,
+        &standing_wave::StandingWaveCase,
+    ));
     v.extend([
-        &standing_wave::StandingWaveCase as &dyn ValidationCase,
-        &standing_wave::StandingWaveRe2000,
+        &standing_wave::StandingWaveRe2000 as &dyn ValidationCase,
         &energy_budget::EnergyBudget,
         &standing_wave_energy::StandingWaveEnergy,
         &dam_break_energy::DamBreakEnergy,

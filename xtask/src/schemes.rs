@@ -222,7 +222,8 @@ pub fn speed_curves(
 
 /// Error against wall time, both log: one curve per scheme of `curves` (legend
 /// `<prefix><label>`, palette colour by order), each point labelled by `point_label`, the
-/// y axis extended upwards so that the legend (upper right) sits above the data.
+/// y axis from the power of ten below the data and extended upwards so that the legend
+/// (upper right) sits above them.
 pub fn speed_chart(
     title: &str,
     y_label: &str,
@@ -238,7 +239,15 @@ pub fn speed_chart(
         curves.iter().flat_map(|(_, p)| p.iter().map(|p| p.error)),
         true,
     );
-    // The legend takes about a third of the height: the data keep the lower 60 %.
+    // Plotters puts its log ticks from the first power of ten in the range upwards (none
+    // below it): a range without one starts at the power of ten below the data (just below
+    // it, or round-off in its log10 moves the first tick a decade up).
+    let lo = if lo.log10().ceil() > hi.log10().floor() {
+        10f64.powf(lo.log10().floor()) * (1.0 - 1e-9)
+    } else {
+        lo
+    };
+    // The legend takes about a third of the height: the data keep the lower two thirds.
     let decades = (hi / lo).log10();
     c.y_range = Some((lo, hi * 10f64.powf(LEGEND_ROOM * decades)));
     for (k, (scheme, pts)) in curves.iter().enumerate() {
@@ -255,8 +264,36 @@ pub fn speed_chart(
     c
 }
 
-/// Height added above the data of a [`speed_chart`], as a fraction of their log range.
-const LEGEND_ROOM: f64 = 0.65;
+/// Height added above the data of a [`speed_chart`], as a fraction of the log range below.
+const LEGEND_ROOM: f64 = 0.5;
+
+/// `<id>_speed.png` of the default case `case`: [`SchemeCase::speed_metric`] against wall
+/// time, one curve per scheme, points labelled with N. Drawn only when a scheme option ran
+/// beside the default in this process (the full tier, or `cargo xtask bench`).
+pub fn speed_plot(case: &dyn SchemeCase, dir: &Path) -> anyhow::Result<Option<Plot>> {
+    let id = case.id();
+    let (metric, y_label) = case.speed_metric();
+    let curves = speed_curves(id, metric, |_| true);
+    if !curves.iter().any(|(s, _)| **s != DEFAULT) {
+        return Ok(None);
+    }
+    let c = speed_chart(
+        &format!("{id}: error against wall time, by scheme"),
+        y_label,
+        "RK4, ",
+        &curves,
+        |p| format!("  N={}", p.divisions),
+    );
+    let file = format!("{id}_speed.png");
+    plot::draw(&dir.join(&file), &c)?;
+    Ok(Some(Plot {
+        file,
+        caption: format!(
+            "{id}: {metric} against wall time (log–log), one curve per scheme option, one \
+             point per resolution N"
+        ),
+    }))
+}
 
 /// A scheme option of a [`SchemeCase`] as a validation case of its own: id
 /// `<case id>_<suffix>`, full tier only (at the default case's full resolutions), the
@@ -366,7 +403,12 @@ mod tests {
     use marea_fluid::{DensityGradient, KernelKind};
 
     /// The speed scenes, by their default case.
-    const SCENES: [&str; 1] = ["dam_break_koshizuka"];
+    const SCENES: [&str; 4] = [
+        "taylor_green",
+        "elliptic_patch",
+        "dam_break_koshizuka",
+        "standing_wave",
+    ];
 
     #[test]
     fn every_scene_has_its_variants_before_it_and_only_in_the_full_tier() {
@@ -411,6 +453,21 @@ mod tests {
             ]
         );
         assert!(family_ids(&all, "dam_break_tall").is_none());
+        assert!(family_ids(&all, "standing_wave_re2000").is_none());
+        // A variant's ledger is its scheme's: elliptic_patch's Wendland ones miss on b.
+        let known = |id: &str| -> Vec<&str> {
+            let c = all.iter().find(|c| c.id() == id).unwrap();
+            c.known_failures().iter().map(|k| k.0).collect()
+        };
+        assert_eq!(known("elliptic_patch_wendland"), ["b_rel_error"]);
+        assert_eq!(known("elliptic_patch_fast"), ["b_rel_error"]);
+        assert!(known("elliptic_patch_step_start").is_empty());
+        assert!(known("elliptic_patch").is_empty());
+        for o in OPTIONS {
+            let id = format!("standing_wave_{}", o.suffix);
+            assert_eq!(known(&id), ["decay_rate_rel_error"], "{id}");
+            assert!(known(&format!("taylor_green_{}", o.suffix)).is_empty());
+        }
     }
 
     #[test]
@@ -458,6 +515,57 @@ mod tests {
                 );
                 // Everything else as the case file sets it.
                 assert_eq!((c.dx, c.rho0, c.nu, c.delta), (b.dx, b.rho0, b.nu, b.delta));
+            }
+        }
+    }
+
+    #[test]
+    fn a_variant_runs_its_scheme_and_the_default_draws_the_speed_plot() {
+        use crate::cases::taylor_green::{TaylorGreen, VARIANTS};
+        crate::plot::register_fonts().unwrap();
+        let cfl2 = VARIANTS
+            .iter()
+            .find(|v| v.id == "taylor_green_cfl2")
+            .unwrap();
+        let dir = std::env::temp_dir().join(format!("xtask-schemes-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // Only the default so far: no speed plot.
+        let d = TaylorGreen.run(Tier::Full, 16).unwrap();
+        assert!(speed_plot(&TaylorGreen, &dir).unwrap().is_none());
+        let v = cfl2.run(Tier::Full, 16).unwrap();
+        // CFL 2 doubles the acoustic step (c0 = 10 U); the steps land on the 50 sample times,
+        // so at this coarse Δx (0.0069 s at CFL 1, three steps per 0.02 s sample) the count
+        // falls from 3 to 2 per sample, never below half. Same metrics.
+        assert!(
+            v.steps < d.steps && 2 * v.steps >= d.steps,
+            "{} against {} steps",
+            v.steps,
+            d.steps
+        );
+        let names = |r: &Run| r.metrics.iter().map(|m| m.name.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&d), names(&v));
+        let curves = speed_curves("taylor_green", "decay_rate_rel_error", |_| true);
+        let schemes: Vec<&str> = curves.iter().map(|c| c.0.suffix).collect();
+        assert_eq!(schemes, ["", "cfl2"]);
+        let p = speed_plot(&TaylorGreen, &dir).unwrap().unwrap();
+        assert_eq!(p.file, "taylor_green_speed.png");
+        assert!(std::fs::metadata(dir.join(&p.file)).unwrap().len() > 1000);
+        // The variant's own plots carry its id.
+        let own = cfl2.plots(&[v], &dir).unwrap();
+        assert_eq!(own[0].file, "taylor_green_cfl2_kinetic_energy.png");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn options_are_distinct_and_set_something() {
+        assert_eq!(DEFAULT.suffix, "");
+        assert!(DEFAULT.sets.is_empty());
+        for (i, a) in OPTIONS.iter().enumerate() {
+            assert!(!a.suffix.is_empty() && !a.sets.is_empty(), "{a:?}");
+            for b in &OPTIONS[i + 1..] {
+                assert_ne!(a.suffix, b.suffix);
+                assert_ne!(a.sets, b.sets);
+                assert_ne!(a.label, b.label);
             }
         }
     }
@@ -514,10 +622,15 @@ mod tests {
         assert!(chart.log_x && chart.log_y);
         // Room above the data for the legend.
         let (lo, hi) = chart.y_range.unwrap();
-        assert!(
-            lo < 0.02 && hi > 0.04 * (0.04f64 / 0.02).powf(0.5),
-            "{lo} {hi}"
-        );
+        // (0.02–0.04 holds no power of ten: from 0.01.)
+        assert!(lo < 0.01 && lo > 0.01 * (1.0 - 1e-6), "{lo}");
+        assert!(hi > 0.04 * (0.04f64 / 0.01).powf(0.5), "{hi}");
+        let mut wide = c.clone();
+        wide[0].1[0].error = 0.5;
+        let (lo, _) = speed_chart("t", "err", "", &wide, |_| String::new())
+            .y_range
+            .unwrap();
+        assert!(lo > 0.01 && lo < 0.02, "0.02–0.5 holds 0.1: {lo}");
         assert!(chart.series[1].label.contains(CFL2.label));
     }
 }

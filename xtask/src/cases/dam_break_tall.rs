@@ -167,7 +167,8 @@ static RECORDS: Mutex<Vec<Record>> = Mutex::new(Vec::new());
 /// The resolutions of a tier, capped by the environment variable
 /// `MAREA_VALIDATE_MAX_DIVISIONS` when it is set (e.g. `=50` runs the full tier without its
 /// finest, hours-long resolution). Shared by the §B cases `dam_break_tall`, `dam_break` and
-/// `standing_wave`.
+/// `standing_wave`, and by `taylor_green` and `elliptic_patch` (and so by their scheme
+/// variants).
 pub fn capped(list: Vec<u32>) -> Vec<u32> {
     match std::env::var("MAREA_VALIDATE_MAX_DIVISIONS")
         .ok()

@@ -5,16 +5,27 @@
 //! and the strain rate A obey
 //! ȧ = −A a, ḃ = A b, Ȧ = A² (a² − b²)/(a² + b²), with a(0) = b(0) = R, A(0) = A0, and the
 //! centre pressure is p_c = ρ0 a² (A² − Ȧ)/2.
+//!
+//! Scheme options: one full-tier variant per option of [`crate::schemes::OPTIONS`]
+//! (`elliptic_patch_step_start`, …, [`VARIANTS`]), the same metrics and gates; this case
+//! draws `elliptic_patch_speed.png`, the error of b against wall time by scheme.
 
 use crate::measure;
 use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, Style};
 use crate::registry::{Plot, Run, Tier, ValidationCase};
+use crate::schemes::{self, DEFAULT, Scheme, SchemeCase, Variant};
 use crate::sim::{CaseSim, sample_times};
 use std::path::Path;
+use std::sync::LazyLock;
 
-/// The elliptic-patch case.
+use super::dam_break_tall::capped;
+
+/// The elliptic-patch case (the thesis scheme of the case file).
 pub struct EllipticPatch;
+
+/// The case under each scheme option, full tier only (registered before [`EllipticPatch`]).
+pub static VARIANTS: LazyLock<Vec<Variant>> = LazyLock::new(|| schemes::variants(&EllipticPatch));
 
 /// End time of the comparison (s) and number of sample intervals.
 const T_END: f64 = 0.008;
@@ -111,7 +122,7 @@ impl ValidationCase for EllipticPatch {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![25],
-            Tier::Full => vec![25, 50, 100],
+            Tier::Full => capped(vec![25, 50, 100]),
         }
     }
 
@@ -120,7 +131,25 @@ impl ValidationCase for EllipticPatch {
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
-        let mut s = CaseSim::start(self.id(), divisions)?;
+        schemes::run(self, self.id(), &DEFAULT, tier, divisions)
+    }
+
+    fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
+        let mut plots = self.plots_as(self.id(), runs, dir)?;
+        plots.extend(schemes::speed_plot(self, dir)?);
+        Ok(plots)
+    }
+}
+
+impl SchemeCase for EllipticPatch {
+    fn run_scheme(
+        &self,
+        _id: &'static str,
+        scheme: &'static Scheme,
+        tier: Tier,
+        divisions: u32,
+    ) -> anyhow::Result<Run> {
+        let mut s = CaseSim::start_with(self.id(), divisions, scheme.sets)?;
         let r = s.constant("R", 1.0);
         let a0 = s.constant("A0", 100.0);
         let rho0 = s.fluid().config().rho0;
@@ -208,13 +237,13 @@ impl ValidationCase for EllipticPatch {
         Ok(run)
     }
 
-    fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
+    fn plots_as(&self, id: &str, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
         let Some(first) = runs.first() else {
             return Ok(vec![]);
         };
         let ref_a = first.series.get("a_ref").cloned().unwrap_or_default();
         let ref_b = first.series.get("b_ref").cloned().unwrap_or_default();
-        let mut c = Chart::new("elliptic_patch: semi-axes", "t (s)", "semi-axis (m)")
+        let mut c = Chart::new(&format!("{id}: semi-axes"), "t (s)", "semi-axis (m)")
             .with("ODE b(t)", ref_b, plot::REFERENCE, Style::Line)
             .with(
                 "ODE a(t)",
@@ -236,11 +265,11 @@ impl ValidationCase for EllipticPatch {
                 }
             }
         }
-        let axes = "elliptic_patch_axes.png".to_string();
+        let axes = format!("{id}_axes.png");
         plot::draw(&dir.join(&axes), &c)?;
 
         let mut c = Chart::new(
-            "elliptic_patch: centre pressure",
+            &format!("{id}: centre pressure"),
             "t (s)",
             "p at the centre (Pa)",
         );
@@ -258,21 +287,47 @@ impl ValidationCase for EllipticPatch {
             |n| format!("mean p, r < 0.1 R, R/Δx = {n}"),
             Style::LinePoints,
         );
-        let pressure = "elliptic_patch_pressure.png".to_string();
+        let pressure = format!("{id}_pressure.png");
         plot::draw(&dir.join(&pressure), &c)?;
         Ok(vec![
             Plot {
                 file: axes,
-                caption: "elliptic_patch: a(t), b(t) from the second moments against the ODE"
-                    .into(),
+                caption: format!("{id}: a(t), b(t) from the second moments against the ODE"),
             },
             Plot {
                 file: pressure,
-                caption: "elliptic_patch: centre pressure against the analytic p_c(t)".into(),
+                caption: format!("{id}: centre pressure against the analytic p_c(t)"),
             },
         ])
     }
+
+    fn speed_metric(&self) -> (&'static str, &'static str) {
+        (
+            "b_rel_error",
+            "error of the semi-axis b at t = 0.008 s (relative)",
+        )
+    }
+
+    fn scheme_known_failures(&self, scheme: &Scheme) -> &'static [(&'static str, &'static str)] {
+        if scheme.sets.contains(&("numerics.kernel", "WendlandC2")) {
+            WENDLAND_B
+        } else {
+            &[]
+        }
+    }
 }
+
+/// The Wendland variants miss the target on b (their first full-tier run).
+const WENDLAND_B: &[(&str, &str)] = &[(
+    "b_rel_error",
+    "with Wendland C2 at h/Δx = 1.5 the error of b at t = 0.008 s is 0.514 % at R/Δx = 25, \
+     0.535 % at 50 and 0.528 % at 100 (5.2772e-3; the same to four digits with the gradient \
+     once per step), above the 0.5 % target at 100, against 0.184 / 0.217 / 0.225 % with the \
+     default Gaussian h/Δx = 1.33 (and with StepStart, CFL 2, CFL 2 + StepStart). The error \
+     does not fall with Δx for any scheme (observed order −0.02 with Wendland, −0.14 with the \
+     Gaussian), so it is not a kernel truncation error that refinement removes; it is 2.3 to \
+     2.8 times the Gaussian's at every resolution: cause open",
+)];
 
 #[cfg(test)]
 mod tests {

@@ -35,19 +35,35 @@
 //!   is −16 % at Re = 125 (νk²/ω = 0.045) and −3.7 % at Re = 2000 (the normal-mode root of
 //!   the viscous dispersion relation gives −15.2 % and −3.7 %). The PRE 2013 paper compares
 //!   SPH with such a linearised-NS solution.
+//!
+//! Scheme options: `standing_wave` has one full-tier variant per option of
+//! [`crate::schemes::OPTIONS`] (`standing_wave_step_start`, …, [`VARIANTS`]), the same
+//! metrics and gates, and draws `standing_wave_speed.png`. Its error there is
+//! |`decay_rate_early_rel_error_vs_linear_ns`|, not the gated metric: the gated fit is
+//! undefined (NaN) at every resolution run so far (the known failure below), and the early fit
+//! against the linearised Navier–Stokes rate over the same samples is the figure that the wave
+//! run alone gives (the drift-corrected one needs the rest run, whose wall time is not in
+//! `wall_s`).
 
 use crate::fit;
 use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, RGBColor, Style};
 use crate::reference::StandingWave;
 use crate::registry::{Curve, Plot, Run, Tier, ValidationCase};
+use crate::schemes::{self, DEFAULT, Scheme, SchemeCase, Variant};
 use crate::sim::CaseSim;
 use std::path::Path;
+use std::sync::LazyLock;
 
 use super::dam_break_tall::capped;
 
 /// The Re = 125 case (the case file).
 pub struct StandingWaveCase;
+
+/// The Re = 125 case under each scheme option, full tier only (registered before
+/// [`StandingWaveCase`]).
+pub static VARIANTS: LazyLock<Vec<Variant>> =
+    LazyLock::new(|| schemes::variants(&StandingWaveCase));
 
 /// The Re = 2000 case (`physics.nu = 5.5368e-4`), reported only.
 pub struct StandingWaveRe2000;
@@ -306,7 +322,9 @@ fn rest_drift(
     Ok((out, s.wall_s()))
 }
 
+/// Runs `cases/standing_wave.ron` with `sets` as the case `id` (for messages) and measures it.
 fn run_variant(
+    id: &str,
     sets: &[(&str, &str)],
     tier: Tier,
     divisions: u32,
@@ -355,7 +373,7 @@ fn run_variant(
     }
     if let Some(msg) = &error {
         eprintln!(
-            "standing_wave    N={divisions:<4} stopped at t = {:.3} s: {msg}",
+            "{id:<16} N={divisions:<4} stopped at t = {:.3} s: {msg}",
             s.time()
         );
     }
@@ -592,7 +610,7 @@ impl ValidationCase for StandingWaveCase {
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
-        run_variant(&[], tier, divisions, decay_gate(tier, divisions))
+        schemes::run(self, self.id(), &DEFAULT, tier, divisions)
     }
 
     fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
@@ -611,9 +629,72 @@ impl ValidationCase for StandingWaveCase {
     }
 
     fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
-        draw(self.id(), "Re = 125", runs, dir)
+        let mut plots = self.plots_as(self.id(), runs, dir)?;
+        plots.extend(schemes::speed_plot(self, dir)?);
+        Ok(plots)
     }
 }
+
+impl SchemeCase for StandingWaveCase {
+    fn run_scheme(
+        &self,
+        id: &'static str,
+        scheme: &'static Scheme,
+        tier: Tier,
+        divisions: u32,
+    ) -> anyhow::Result<Run> {
+        run_variant(
+            id,
+            scheme.sets,
+            tier,
+            divisions,
+            decay_gate(tier, divisions),
+        )
+    }
+
+    fn plots_as(&self, id: &str, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
+        draw(id, "Re = 125", runs, dir)
+    }
+
+    fn speed_metric(&self) -> (&'static str, &'static str) {
+        (
+            "decay_rate_early_rel_error_vs_linear_ns",
+            "decay-rate error vs linearised NS, E_M ≥ 5 % (relative)",
+        )
+    }
+
+    fn scheme_known_failures(&self, scheme: &Scheme) -> &'static [(&'static str, &'static str)] {
+        if scheme.sets.contains(&("numerics.kernel", "WendlandC2")) {
+            WENDLAND_UNDEFINED_FIT
+        } else {
+            GAUSSIAN_UNDEFINED_FIT
+        }
+    }
+}
+
+/// The Gaussian scheme options miss as the default does (first full-tier run of the
+/// variants, H/Δx = 50).
+const GAUSSIAN_UNDEFINED_FIT: &[(&str, &str)] = &[(
+    "decay_rate_rel_error",
+    "as `standing_wave` (its ledger: the fit undefined, 4νk² the large-Re limit): at \
+     H/Δx = 50 StepStart, CFL 2 and CFL 2 + StepStart give the default's energy history to \
+     three digits: E_M negative from n = 9, −0.91 % of E_M(0) at the end (at rest −0.58 %), \
+     early fit (E_M ≥ 5 %, n ≤ 6) +6.5 % against the linearised Navier–Stokes rate, so the \
+     fit is NaN; H/Δx = 100 not run yet for these options",
+)];
+
+/// The Wendland options lose more energy than the default (first full-tier run of the
+/// variants, H/Δx = 50).
+const WENDLAND_UNDEFINED_FIT: &[(&str, &str)] = &[(
+    "decay_rate_rel_error",
+    "the fit is undefined (NaN) as with the default (see `standing_wave`), and sooner: at \
+     H/Δx = 50 with Wendland C2 at h/Δx = 1.5 (with or without StepStart) E_M turns negative \
+     from n = 7 (default n = 9) and ends at −5.96 % of E_M(0) (default −0.91 %) while the \
+     rest run drifts by −0.61 % (default −0.58 %): the wave itself is over-damped, the early \
+     fit (E_M ≥ 5 %, n ≤ 5) decays 25 % faster than the linearised Navier–Stokes rate \
+     against 6.5 % with the Gaussian; cause open (the kernel and h/Δx are the only \
+     difference); H/Δx = 100 not run yet for these options",
+)];
 
 impl ValidationCase for StandingWaveRe2000 {
     fn id(&self) -> &'static str {
@@ -638,7 +719,13 @@ impl ValidationCase for StandingWaveRe2000 {
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
-        run_variant(&[("physics.nu", "5.5368e-4")], tier, divisions, None)
+        run_variant(
+            self.id(),
+            &[("physics.nu", "5.5368e-4")],
+            tier,
+            divisions,
+            None,
+        )
     }
 
     fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {

@@ -2,17 +2,28 @@
 //!
 //! u = −U e^{bt} cos 2πx sin 2πy, v = U e^{bt} sin 2πx cos 2πy, b = −8π²ν/L² (= −8π²/Re with
 //! U = L = 1), so E_K ∝ e^{2bt}.
+//!
+//! Scheme options: one full-tier variant per option of [`crate::schemes::OPTIONS`]
+//! (`taylor_green_step_start`, …, [`VARIANTS`]), the same metrics and gates; this case draws
+//! `taylor_green_speed.png`, the decay-rate error against wall time by scheme.
 
 use crate::fit;
 use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, Style};
 use crate::registry::{Plot, Run, Tier, ValidationCase};
+use crate::schemes::{self, DEFAULT, Scheme, SchemeCase, Variant};
 use crate::sim::{CaseSim, sample_times};
 use std::f64::consts::PI;
 use std::path::Path;
+use std::sync::LazyLock;
 
-/// The Taylor–Green case.
+use super::dam_break_tall::capped;
+
+/// The Taylor–Green case (the thesis scheme of the case file).
 pub struct TaylorGreen;
+
+/// The case under each scheme option, full tier only (registered before [`TaylorGreen`]).
+pub static VARIANTS: LazyLock<Vec<Variant>> = LazyLock::new(|| schemes::variants(&TaylorGreen));
 
 /// The decay rate is fitted over t ∈ [0, T_END] (s) on SAMPLES + 1 samples.
 const T_END: f64 = 1.0;
@@ -56,7 +67,7 @@ impl ValidationCase for TaylorGreen {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![32],
-            Tier::Full => vec![25, 50, 100],
+            Tier::Full => capped(vec![25, 50, 100]),
         }
     }
 
@@ -65,7 +76,25 @@ impl ValidationCase for TaylorGreen {
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
-        let mut s = CaseSim::start(self.id(), divisions)?;
+        schemes::run(self, self.id(), &DEFAULT, tier, divisions)
+    }
+
+    fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
+        let mut plots = self.plots_as(self.id(), runs, dir)?;
+        plots.extend(schemes::speed_plot(self, dir)?);
+        Ok(plots)
+    }
+}
+
+impl SchemeCase for TaylorGreen {
+    fn run_scheme(
+        &self,
+        _id: &'static str,
+        scheme: &'static Scheme,
+        tier: Tier,
+        divisions: u32,
+    ) -> anyhow::Result<Run> {
+        let mut s = CaseSim::start_with(self.id(), divisions, scheme.sets)?;
         let cfg = s.fluid().config().clone();
         let l = cfg.periodic.x.map(|(lo, hi)| hi - lo).unwrap_or(1.0);
         let u0 = s.constant("U", 1.0);
@@ -115,9 +144,9 @@ impl ValidationCase for TaylorGreen {
         Ok(run)
     }
 
-    fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
+    fn plots_as(&self, id: &str, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
         let mut c = Chart::new(
-            "taylor_green: kinetic energy decay",
+            &format!("{id}: kinetic energy decay"),
             "t (s)",
             "E_K / E_K(0)",
         );
@@ -132,12 +161,16 @@ impl ValidationCase for TaylorGreen {
             |n| format!("δ-SPH, L/Δx = {n}"),
             Style::Points,
         );
-        let file = "taylor_green_kinetic_energy.png".to_string();
+        let file = format!("{id}_kinetic_energy.png");
         plot::draw(&dir.join(&file), &c)?;
         Ok(vec![Plot {
             file,
-            caption: "taylor_green: E_K/E_K(0) against the analytic e^(2bt) (log axis)".into(),
+            caption: format!("{id}: E_K/E_K(0) against the analytic e^(2bt) (log axis)"),
         }])
+    }
+
+    fn speed_metric(&self) -> (&'static str, &'static str) {
+        ("decay_rate_rel_error", "E_K decay-rate error (relative)")
     }
 }
 
