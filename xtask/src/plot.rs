@@ -261,6 +261,14 @@ pub fn padded_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) 
     }
 }
 
+/// The power of ten at or below `v` (> 0), less a part in 1e9 (so that round-off in its
+/// log10 cannot put it above `v`). Plotters places the ticks of a log axis from the first
+/// power of ten of its range upwards, none below it: a log axis that starts here has ticks
+/// (and labels) under all its data.
+pub fn decade_floor(v: f64) -> f64 {
+    10f64.powf(v.log10().floor()) * (1.0 - 1e-9)
+}
+
 fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("plot: {e}")
 }
@@ -277,10 +285,18 @@ pub fn draw(path: &Path, chart: &Chart) -> anyhow::Result<()> {
         .series
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p.1));
-    let (x0, x1) = padded_range(xs, chart.log_x);
+    // A log axis over a decade or more starts at a power of ten ([`decade_floor`]).
+    let floor = |log: bool, (lo, hi): (f64, f64)| {
+        if log && hi >= 10.0 * lo {
+            (decade_floor(lo), hi)
+        } else {
+            (lo, hi)
+        }
+    };
+    let (x0, x1) = floor(chart.log_x, padded_range(xs, chart.log_x));
     let (y0, y1) = chart
         .y_range
-        .unwrap_or_else(|| padded_range(ys, chart.log_y));
+        .unwrap_or_else(|| floor(chart.log_y, padded_range(ys, chart.log_y)));
     match (chart.log_x, chart.log_y) {
         (false, false) => draw_in(&root, chart, x0..x1, y0..y1)?,
         (false, true) => draw_in(&root, chart, x0..x1, (y0..y1).log_scale())?,
@@ -501,6 +517,9 @@ mod tests {
         assert_eq!(log_tick(1e3, 2.0), "1e3");
         assert_eq!(log_tick(3e-2, 2.0), "");
         assert_eq!(log_tick(3e-2, 0.5), "3e-2");
+        let f = decade_floor(0.18);
+        assert!(f < 0.1 && f > 0.1 * (1.0 - 1e-6), "{f}");
+        assert!(decade_floor(1.0) < 1.0 && decade_floor(1.0) > 0.999_999);
         assert_eq!(colormap(0.0), RGBColor(68, 1, 84));
         assert_eq!(colormap(1.0), RGBColor(253, 231, 37));
     }

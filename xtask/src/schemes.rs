@@ -90,8 +90,30 @@ pub const CFL2_STEP_START: Scheme = Scheme {
     description: "RK4 at CFL 2 with the density gradient of the δ-term once per step",
 };
 
+/// [`FAST`] at CFL 2: every option that cuts the cost at once (Wendland C2 h/Δx = 1.5, the
+/// density gradient once per step, RK4 at CFL 2).
+pub const FAST_CFL2: Scheme = Scheme {
+    suffix: "fast_cfl2",
+    sets: &[
+        ("numerics.kernel", "WendlandC2"),
+        ("numerics.h_over_dx", "1.5"),
+        ("numerics.density_gradient", "StepStart"),
+        ("numerics.cfl", "2.0"),
+    ],
+    label: "Wendland C2 h/Δx = 1.5 at CFL 2, gradient once per step",
+    description: "Wendland C2 at h/Δx = 1.5, RK4 at CFL 2 and the density gradient of the \
+                  δ-term once per step",
+};
+
 /// The options beside the default, in the order their variants are registered (and drawn).
-pub const OPTIONS: [&Scheme; 5] = [&STEP_START, &WENDLAND, &FAST, &CFL2, &CFL2_STEP_START];
+pub const OPTIONS: [&Scheme; 6] = [
+    &STEP_START,
+    &WENDLAND,
+    &FAST,
+    &CFL2,
+    &CFL2_STEP_START,
+    &FAST_CFL2,
+];
 
 /// A case that runs under any [`Scheme`]. Its [`ValidationCase::run`] is
 /// `schemes::run(self, self.id(), &DEFAULT, tier, divisions)` and its
@@ -222,8 +244,8 @@ pub fn speed_curves(
 
 /// Error against wall time, both log: one curve per scheme of `curves` (legend
 /// `<prefix><label>`, palette colour by order), each point labelled by `point_label`, the
-/// y axis from the power of ten below the data and extended upwards so that the legend
-/// (upper right) sits above them.
+/// y axis from the power of ten below the data (as [`plot::draw`] does for the x axis) and
+/// extended upwards so that the legend (upper right) sits above them.
 pub fn speed_chart(
     title: &str,
     y_label: &str,
@@ -239,14 +261,8 @@ pub fn speed_chart(
         curves.iter().flat_map(|(_, p)| p.iter().map(|p| p.error)),
         true,
     );
-    // Plotters puts its log ticks from the first power of ten in the range upwards (none
-    // below it): a range without one starts at the power of ten below the data (just below
-    // it, or round-off in its log10 moves the first tick a decade up).
-    let lo = if lo.log10().ceil() > hi.log10().floor() {
-        10f64.powf(lo.log10().floor()) * (1.0 - 1e-9)
-    } else {
-        lo
-    };
+    // From the power of ten below the data: plotters has no log ticks below the first one.
+    let lo = plot::decade_floor(lo);
     // The legend takes about a third of the height: the data keep the lower two thirds.
     let decades = (hi / lo).log10();
     c.y_range = Some((lo, hi * 10f64.powf(LEGEND_ROOM * decades)));
@@ -449,6 +465,7 @@ mod tests {
                 "dam_break_koshizuka_fast",
                 "dam_break_koshizuka_cfl2",
                 "dam_break_koshizuka_cfl2_step_start",
+                "dam_break_koshizuka_fast_cfl2",
                 "dam_break_koshizuka",
             ]
         );
@@ -461,6 +478,7 @@ mod tests {
         };
         assert_eq!(known("elliptic_patch_wendland"), ["b_rel_error"]);
         assert_eq!(known("elliptic_patch_fast"), ["b_rel_error"]);
+        assert_eq!(known("elliptic_patch_fast_cfl2"), ["b_rel_error"]);
         assert!(known("elliptic_patch_step_start").is_empty());
         assert!(known("elliptic_patch").is_empty());
         for o in OPTIONS {
@@ -622,7 +640,7 @@ mod tests {
         assert!(chart.log_x && chart.log_y);
         // Room above the data for the legend.
         let (lo, hi) = chart.y_range.unwrap();
-        // (0.02–0.04 holds no power of ten: from 0.01.)
+        // From the power of ten below the data, 0.01.
         assert!(lo < 0.01 && lo > 0.01 * (1.0 - 1e-6), "{lo}");
         assert!(hi > 0.04 * (0.04f64 / 0.01).powf(0.5), "{hi}");
         let mut wide = c.clone();
@@ -630,7 +648,10 @@ mod tests {
         let (lo, _) = speed_chart("t", "err", "", &wide, |_| String::new())
             .y_range
             .unwrap();
-        assert!(lo > 0.01 && lo < 0.02, "0.02–0.5 holds 0.1: {lo}");
+        assert!(
+            lo < 0.01 && lo > 0.01 * (1.0 - 1e-6),
+            "0.02–0.5 from 0.01 as well: {lo}"
+        );
         assert!(chart.series[1].label.contains(CFL2.label));
     }
 }

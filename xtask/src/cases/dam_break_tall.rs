@@ -49,10 +49,11 @@ const KOSHIZUKA_FRONT_AT_100: &[(&str, &str)] = &[(
     "front_rms_t3",
     "at a/Δx = 100 (20 000 particles) the front RMS over T ≤ 3 is 0.1701 with the default \
      scheme, the same before and after issue 14's speed work (commit 846b5b4: 0.17007; now \
-     0.17007), 0.1701 with StepStart or CFL 2 and 0.1724 with Wendland C2 h/Δx = 1.5; at 50 it \
-     is 0.1642 (0.1697 Wendland), at 25 0.1537. The toe runs ahead of Martin & Moyce as the \
-     peers' does (0.156–0.163 for them at 20 000) and the RMS grows with resolution: cause \
-     open (the run-up and impact work of issue 15).",
+     0.17007), 0.1701 with StepStart or CFL 2, 0.1724 with Wendland C2 h/Δx = 1.5 and 0.1723 \
+     with Wendland, StepStart and CFL 2 together; at 50 it is 0.1642 (0.1697 with \
+     Wendland, either), at 25 0.1537. The toe runs ahead of Martin & Moyce as the peers' \
+     does (0.156–0.163 for them at 20 000) and the RMS grows with resolution: cause open \
+     (the run-up and impact work of issue 15).",
 )];
 
 /// The laboratory scale of CASES.md §B (a = 2.25 in).
@@ -89,9 +90,9 @@ pub const DAM_BREAK_KOSHIZUKA: DamBreakTall = DamBreakTall {
 };
 
 /// The speed scene under each scheme option of [`schemes::OPTIONS`] (issue 14 item 5):
-/// `dam_break_koshizuka_step_start`, `_wendland`, `_fast` (Wendland + StepStart), `_cfl2`
-/// and `_cfl2_step_start`, full tier only, registered before [`DAM_BREAK_KOSHIZUKA`], which
-/// draws them in its speed plot.
+/// `dam_break_koshizuka_step_start`, `_wendland`, `_fast` (Wendland + StepStart), `_cfl2`,
+/// `_cfl2_step_start` and `_fast_cfl2` (all three), full tier only, registered before
+/// [`DAM_BREAK_KOSHIZUKA`], which draws them in its speed plot.
 pub static KOSHIZUKA_VARIANTS: LazyLock<Vec<Variant>> =
     LazyLock::new(|| schemes::variants(&DAM_BREAK_KOSHIZUKA));
 

@@ -322,7 +322,7 @@ const WENDLAND_B: &[(&str, &str)] = &[(
     "b_rel_error",
     "with Wendland C2 at h/Δx = 1.5 the error of b at t = 0.008 s is 0.514 % at R/Δx = 25, \
      0.535 % at 50 and 0.528 % at 100 (5.2772e-3; the same to four digits with the gradient \
-     once per step), above the 0.5 % target at 100, against 0.184 / 0.217 / 0.225 % with the \
+     once per step; 0.515 % and 0.535 % at 25 and 50 with both at CFL 2, 100 not run), above the 0.5 % target at 100, against 0.184 / 0.217 / 0.225 % with the \
      default Gaussian h/Δx = 1.33 (and with StepStart, CFL 2, CFL 2 + StepStart). The error \
      does not fall with Δx for any scheme (observed order −0.02 with Wendland, −0.14 with the \
      Gaussian), so it is not a kernel truncation error that refinement removes; it is 2.3 to \

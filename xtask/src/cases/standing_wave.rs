@@ -688,8 +688,8 @@ const GAUSSIAN_UNDEFINED_FIT: &[(&str, &str)] = &[(
 const WENDLAND_UNDEFINED_FIT: &[(&str, &str)] = &[(
     "decay_rate_rel_error",
     "the fit is undefined (NaN) as with the default (see `standing_wave`), and sooner: at \
-     H/Δx = 50 with Wendland C2 at h/Δx = 1.5 (with or without StepStart) E_M turns negative \
-     from n = 7 (default n = 9) and ends at −5.96 % of E_M(0) (default −0.91 %) while the \
+     H/Δx = 50 with Wendland C2 at h/Δx = 1.5 (with or without StepStart, at CFL 1 or 2: \
+     the same figures to three digits) E_M turns negative from n = 7 (default n = 9) and ends at −5.96 % of E_M(0) (default −0.91 %) while the \
      rest run drifts by −0.61 % (default −0.58 %): the wave itself is over-damped, the early \
      fit (E_M ≥ 5 %, n ≤ 5) decays 25 % faster than the linearised Navier–Stokes rate \
      against 6.5 % with the Gaussian; cause open (the kernel and h/Δx are the only \
