@@ -507,8 +507,10 @@ mod tests {
                 let s = CaseSim::start_with(file, 16, scheme.sets).unwrap();
                 let c = s.fluid().config();
                 let wendland = scheme.sets.contains(&("numerics.kernel", "WendlandC2"));
-                let step_start = scheme.suffix.contains("step_start") || *scheme == FAST;
-                let cfl2 = scheme.suffix.starts_with("cfl2");
+                // What each option sets (its `sets` must reach the fluid's configuration).
+                let step_start =
+                    [&STEP_START, &FAST, &CFL2_STEP_START, &FAST_CFL2].contains(&scheme);
+                let cfl2 = [&CFL2, &CFL2_STEP_START, &FAST_CFL2].contains(&scheme);
                 let what = format!("{file} {}", scheme.suffix);
                 assert_eq!(
                     c.kernel,

@@ -85,7 +85,7 @@ impl SolidLoad {
         self.torque_pressure + self.torque_viscous
     }
 
-    fn add_scaled(&mut self, o: &SolidLoad, w: f64) {
+    pub(crate) fn add_scaled(&mut self, o: &SolidLoad, w: f64) {
         for a in 0..2 {
             self.pressure[a] += w * o.pressure[a];
             self.viscous[a] += w * o.viscous[a];
@@ -248,7 +248,124 @@ pub struct GhostPairs<'a> {
     pub ghosts: &'a [GhostParticle],
 }
 
-/// Loads of every solid from the fluid–ghost pairs of one stage (SPEC §5): a gather over the
+/// Where the rates pass ([`crate::rhs::evaluate`]) sums the solids' loads of a stage in the
+/// same pass as the fluid's rates (SPEC §5): the particle masses, each solid's torque centre
+/// (m), scratch for the per-chunk partial sums (reused, no allocation once sized) and the
+/// output, one [`SolidLoad`] per solid.
+pub struct LoadSums<'a> {
+    /// Particle masses (kg/m), sorted order.
+    pub mass: &'a [f64],
+    /// Torque centre of each solid (m).
+    pub centres: &'a [[f64; 2]],
+    /// Per-chunk partial loads (scratch).
+    pub partial: &'a mut Vec<SolidLoad>,
+    /// The loads, one per solid.
+    pub out: &'a mut Vec<SolidLoad>,
+}
+
+/// Adds particle i's share of the solids' loads to `acc` (one per solid), from the sums of
+/// its ghost pairs made by the rates pass ([`crate::rhs::ParticleRates::ghost`],
+/// `[div, ax, ay, vx, vy]`). Each pair force f_is is central (along r_is), so the torque
+/// about r_G is `Σ_s (r_s − r_G) × f_is = (r_i − r_G) × Σ_s f_is`; the force and the powers
+/// are linear in the pair sums (see [`ghost_loads`] for the per-pair formulas). When i's
+/// listed ghosts belong to more than one solid (a corner between solids, a body near a wall)
+/// the sums do not tell them apart, and the pairs are summed again one by one.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn add_particle_load<K: Kernel>(
+    i: usize,
+    s: &[StageParticle],
+    mi: f64,
+    sums: &[f64; 5],
+    g: GhostPairs<'_>,
+    k: &K,
+    c: &RhsConstants,
+    centres: &[[f64; 2]],
+    acc: &mut [SolidLoad],
+) {
+    let row = g.list.row(i);
+    let solid = |en: &u32| g.ghosts[g.list.decode(*en).0].solid;
+    let Some(first) = row.first().map(solid) else {
+        return;
+    };
+    if !row.iter().all(|en| solid(en) == first) {
+        particle_loads_pairwise(i, s, mi, g, k, c, centres, acc);
+        return;
+    }
+    let pi = s[i];
+    let inv_rho = 1.0 / pi.rho;
+    let f = mi * inv_rho;
+    let [cx, cy] = centres[first as usize];
+    let (rx, ry) = (pi.x - cx, pi.y - cy);
+    let l = &mut acc[first as usize];
+    // Force on the solid, pressure part: m_i/ρ_i Σ_s (p_i + p_s) F V_s r_is.
+    let (fpx, fpy) = (f * sums[1], f * sums[2]);
+    l.pressure[0] += fpx;
+    l.pressure[1] += fpy;
+    l.torque_pressure += rx * fpy - ry * fpx;
+    let p_i = c.c02 * (pi.rho - c.rho0) + c.pb;
+    l.power_pressure -= pi.u * fpx + pi.v * fpy + mi * p_i * inv_rho * sums[0];
+    if c.mu != 0.0 {
+        // Viscous part: −μ m_i/ρ_i Σ_s π_is F V_s r_is.
+        let (fvx, fvy) = (-c.mu * f * sums[3], -c.mu * f * sums[4]);
+        l.viscous[0] += fvx;
+        l.viscous[1] += fvy;
+        l.torque_viscous += rx * fvy - ry * fvx;
+        l.power_viscous -= pi.u * fvx + pi.v * fvy;
+    }
+}
+
+/// Particle i's share of the solids' loads, pair by pair (the formulas of [`ghost_loads`]).
+#[allow(clippy::too_many_arguments)]
+fn particle_loads_pairwise<K: Kernel>(
+    i: usize,
+    s: &[StageParticle],
+    mi: f64,
+    g: GhostPairs<'_>,
+    k: &K,
+    c: &RhsConstants,
+    centres: &[[f64; 2]],
+    acc: &mut [SolidLoad],
+) {
+    let pi = s[i];
+    let inv_rho = 1.0 / pi.rho;
+    let p_i = c.c02 * (pi.rho - c.rho0) + c.pb;
+    for (_, gs, dx, dy, r2) in g.list.iter_from(i, pi.x, pi.y, g.ghosts, c.support2) {
+        let fv = k.f(r2) * gs.vol;
+        if fv == 0.0 {
+            continue;
+        }
+        let psum = pressure_pair(c, pi.rho, gs.rho) * fv;
+        // Force of s on i (pressure part): −m_i psum r_is / ρ_i; the solid gets the opposite.
+        let fpx = mi * psum * dx * inv_rho;
+        let fpy = mi * psum * dy * inv_rho;
+        let b = gs.solid as usize;
+        let [cx, cy] = centres[b];
+        let (rx, ry) = (gs.x - cx, gs.y - cy);
+        let l = &mut acc[b];
+        l.pressure[0] += fpx;
+        l.pressure[1] += fpy;
+        l.torque_pressure += rx * fpy - ry * fpx;
+        // Power on the fluid: u_i·(−F_p) and the continuity conjugate
+        // m_i p_i/ρ_i² (−ρ_i (u_s − u_i)·r_is F V_s).
+        let ur_div = velocity_projection(gs.u - pi.u, gs.v - pi.v, dx, dy);
+        l.power_pressure -= pi.u * fpx + pi.v * fpy + mi * p_i * inv_rho * fv * ur_div;
+        if c.mu != 0.0 {
+            let ur = velocity_projection(gs.u_visc - pi.u, gs.v_visc - pi.v, dx, dy);
+            let pi_f = viscous_pi(ur, r2, c.eps2) * fv;
+            let f = c.mu * inv_rho * mi * pi_f;
+            let (fvx, fvy) = (-f * dx, -f * dy);
+            l.viscous[0] += fvx;
+            l.viscous[1] += fvy;
+            l.torque_viscous += rx * fvy - ry * fvx;
+            l.power_viscous -= pi.u * fvx + pi.v * fvy;
+        }
+    }
+}
+
+/// Loads of every solid from the fluid–ghost pairs of one stage (SPEC §5), pair by pair in a
+/// pass of their own: the reference for the loads that the rates pass sums from its ghost
+/// sums ([`LoadSums`]), which the stepper uses. A gather over the
 /// fluid particles with ghost neighbours, summed per solid (partial sums over fixed chunks of
 /// particles, added in order: independent of the thread count).
 ///
@@ -279,47 +396,8 @@ pub fn ghost_loads<K: Kernel>(
             .enumerate()
             .for_each(|(ch, acc)| {
                 for i in ch * CHUNK..((ch + 1) * CHUNK).min(s.len()) {
-                    if g.list.count(i) == 0 {
-                        continue;
-                    }
-                    let pi = s[i];
-                    let inv_rho = 1.0 / pi.rho;
-                    let mi = mass[i];
-                    let p_i = c.c02 * (pi.rho - c.rho0) + c.pb;
-                    for (_, gs, dx, dy, r2) in g.list.iter_from(i, pi.x, pi.y, g.ghosts, c.support2)
-                    {
-                        let fv = k.f(r2) * gs.vol;
-                        if fv == 0.0 {
-                            continue;
-                        }
-                        let psum = pressure_pair(c, pi.rho, gs.rho) * fv;
-                        // Force of s on i (pressure part): −m_i psum r_is / ρ_i; the solid gets
-                        // the opposite.
-                        let fpx = mi * psum * dx * inv_rho;
-                        let fpy = mi * psum * dy * inv_rho;
-                        let b = gs.solid as usize;
-                        let [cx, cy] = centres[b];
-                        let (rx, ry) = (gs.x - cx, gs.y - cy);
-                        let l = &mut acc[b];
-                        l.pressure[0] += fpx;
-                        l.pressure[1] += fpy;
-                        l.torque_pressure += rx * fpy - ry * fpx;
-                        // Power on the fluid: u_i·(−F_p) and the continuity conjugate
-                        // m_i p_i/ρ_i² (−ρ_i (u_s − u_i)·r_is F V_s).
-                        let ur_div = velocity_projection(gs.u - pi.u, gs.v - pi.v, dx, dy);
-                        l.power_pressure -=
-                            pi.u * fpx + pi.v * fpy + mi * p_i * inv_rho * fv * ur_div;
-                        if c.mu != 0.0 {
-                            let ur =
-                                velocity_projection(gs.u_visc - pi.u, gs.v_visc - pi.v, dx, dy);
-                            let pi_f = viscous_pi(ur, r2, c.eps2) * fv;
-                            let f = c.mu * inv_rho * mi * pi_f;
-                            let (fvx, fvy) = (-f * dx, -f * dy);
-                            l.viscous[0] += fvx;
-                            l.viscous[1] += fvy;
-                            l.torque_viscous += rx * fvy - ry * fvx;
-                            l.power_viscous -= pi.u * fvx + pi.v * fvy;
-                        }
+                    if g.list.count(i) > 0 {
+                        particle_loads_pairwise(i, s, mass[i], g, k, c, centres, acc);
                     }
                 }
             });

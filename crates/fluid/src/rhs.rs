@@ -17,7 +17,7 @@
 //! ghost neighbours go through the same block functions. Lane sums are added in a fixed order,
 //! so each particle's result is independent of the number of threads.
 
-use crate::ghosts::GhostPairs;
+use crate::ghosts::{GhostPairs, LoadSums, SolidLoad};
 use crate::simd::{Avx2, Isa, PerParticle};
 use marea_kernels::Kernel;
 use marea_neighbours::{NeighbourList, Positioned};
@@ -419,6 +419,12 @@ pub struct ParticleRates {
     /// Power terms of particle i (W/m), only computed with `ENERGY` (else 0); see
     /// [`ParticlePowers`].
     pub power: ParticlePowers,
+    /// The sums of particle i over its ghost neighbours alone (0 without ghosts), the part
+    /// of `drho, du, dv` the solids contribute: `[div, ax, ay, vx, vy]` =
+    /// `Σ_s (u_s − u_i)·r_is F V_s` (divergence velocity), `Σ_s (p_i + p_s) F r_is V_s`
+    /// (x, y) and `Σ_s π_is F r_is V_s` (x, y; viscous velocity). The solids' loads are
+    /// summed from them in the same pass ([`crate::ghosts::LoadSums`]).
+    pub ghost: [f64; 5],
 }
 
 /// Contributions of particle i to the powers of the discrete energy balance (SPEC §7;
@@ -486,12 +492,14 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
     // The fluid–fluid parts, for the powers.
     let [div_f, _, ax_f, ay_f, vx_f, vy_f, _] = acc.map(hsum);
     let [mut div, mut diff, mut ax, mut ay, mut vx, mut vy, mut vdiss] = acc.map(hsum);
+    let mut ghost = [0.0; 5];
     if let Some(g) = ghosts {
         let mut ga = [[0.0; LANES]; 7];
         for b in blocks(g.list.row(i), g.list, g.ghosts, pi.x, pi.y, wide) {
             rates_block::<K, VISC, DELTA>(&mut ga, &b, &me, k, c);
         }
         let gs = ga.map(hsum);
+        ghost = [gs[0], gs[2], gs[3], gs[4], gs[5]];
         div += gs[0];
         diff += gs[1];
         ax += gs[2];
@@ -531,6 +539,7 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
         dv,
         de,
         power,
+        ghost,
     }
 }
 
@@ -578,7 +587,9 @@ impl Rates {
 /// set; without `gradient` the δ-term reads the gradients already in `s`). The gradient pass
 /// uses `out.du`, `out.dv` as scratch before the main pass overwrites them. `ghosts`: the
 /// fluid→ghost pairs of the stage, if the scene has solids. `energy`: also fill `out.power`
-/// (which must then be sized, see [`Rates::resize`]).
+/// (which must then be sized, see [`Rates::resize`]). `loads`: with `ghosts`, also sum the
+/// solids' loads of the stage in the same pass ([`LoadSums`]).
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate<K: Kernel>(
     s: &mut [StageParticle],
     nl: &NeighbourList,
@@ -588,6 +599,7 @@ pub fn evaluate<K: Kernel>(
     out: &mut Rates,
     energy: bool,
     gradient: bool,
+    loads: Option<LoadSums<'_>>,
 ) {
     let isa = Isa::detect();
     let delta = c.delta_hc0 != 0.0;
@@ -618,85 +630,145 @@ pub fn evaluate<K: Kernel>(
             });
     }
     let s: &[StageParticle] = s;
+    let loads = loads.filter(|_| ghosts.is_some());
     match (c.mu != 0.0, delta, energy) {
-        (true, true, false) => run::<K, true, true>(s, nl, ghosts, k, c, out),
-        (true, false, false) => run::<K, true, false>(s, nl, ghosts, k, c, out),
-        (false, true, false) => run::<K, false, true>(s, nl, ghosts, k, c, out),
-        (false, false, false) => run::<K, false, false>(s, nl, ghosts, k, c, out),
-        (true, true, true) => run_energy::<K, true, true>(s, nl, ghosts, k, c, out),
-        (true, false, true) => run_energy::<K, true, false>(s, nl, ghosts, k, c, out),
-        (false, true, true) => run_energy::<K, false, true>(s, nl, ghosts, k, c, out),
-        (false, false, true) => run_energy::<K, false, false>(s, nl, ghosts, k, c, out),
+        (true, true, false) => run::<K, true, true, false>(s, nl, ghosts, k, c, out, loads),
+        (true, false, false) => run::<K, true, false, false>(s, nl, ghosts, k, c, out, loads),
+        (false, true, false) => run::<K, false, true, false>(s, nl, ghosts, k, c, out, loads),
+        (false, false, false) => run::<K, false, false, false>(s, nl, ghosts, k, c, out, loads),
+        (true, true, true) => run::<K, true, true, true>(s, nl, ghosts, k, c, out, loads),
+        (true, false, true) => run::<K, true, false, true>(s, nl, ghosts, k, c, out, loads),
+        (false, true, true) => run::<K, false, true, true>(s, nl, ghosts, k, c, out, loads),
+        (false, false, true) => run::<K, false, false, true>(s, nl, ghosts, k, c, out, loads),
     }
 }
 
-fn run<K: Kernel, const VISC: bool, const DELTA: bool>(
-    s: &[StageParticle],
-    nl: &NeighbourList,
-    ghosts: Option<GhostPairs<'_>>,
-    k: &K,
-    c: &RhsConstants,
-    out: &mut Rates,
-) {
-    let isa = Isa::detect();
-    let task = RatesTask::<K, VISC, DELTA, false> {
-        s,
-        nl,
-        ghosts,
-        k,
-        c,
-    };
-    (
-        out.drho.par_iter_mut(),
-        out.du.par_iter_mut(),
-        out.dv.par_iter_mut(),
-        out.de.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(i, (drho, du, dv, de))| {
-            let r = isa.run(&task, i);
-            *drho = r.drho;
-            *du = r.du;
-            *dv = r.dv;
-            *de = r.de;
-        });
-}
+/// Particles per chunk of the pass that also sums the loads: each chunk sums its own
+/// partial loads, added in chunk order afterwards (independent of the thread count).
+const LOAD_CHUNK: usize = 256;
 
-fn run_energy<K: Kernel, const VISC: bool, const DELTA: bool>(
+/// The rates pass: [`rates_at`] for every particle into `out` (and `out.power` with
+/// `ENERGY`); with `loads`, over fixed chunks that also sum the solids' loads.
+fn run<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool>(
     s: &[StageParticle],
     nl: &NeighbourList,
     ghosts: Option<GhostPairs<'_>>,
     k: &K,
     c: &RhsConstants,
     out: &mut Rates,
+    loads: Option<LoadSums<'_>>,
 ) {
-    assert_eq!(out.power.len(), s.len(), "Rates::resize(n, true) first");
+    if ENERGY {
+        assert_eq!(out.power.len(), s.len(), "Rates::resize(n, true) first");
+    }
     let isa = Isa::detect();
-    let task = RatesTask::<K, VISC, DELTA, true> {
+    let task = RatesTask::<K, VISC, DELTA, ENERGY> {
         s,
         nl,
         ghosts,
         k,
         c,
     };
-    (
-        out.drho.par_iter_mut(),
-        out.du.par_iter_mut(),
-        out.dv.par_iter_mut(),
-        out.de.par_iter_mut(),
-        out.power.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(i, (drho, du, dv, de, pw))| {
+    let Rates {
+        drho,
+        du,
+        dv,
+        de,
+        power,
+    } = out;
+    // Without energy the power array is not sized: its chunks are empty.
+    let power: &mut [ParticlePowers] = if ENERGY { power } else { &mut [] };
+    let Some((g, l)) = ghosts.zip(loads) else {
+        let write = |i: usize, (drho, du, dv, de): (&mut f64, &mut f64, &mut f64, &mut f64)| {
             let r = isa.run(&task, i);
             *drho = r.drho;
             *du = r.du;
             *dv = r.dv;
             *de = r.de;
-            *pw = r.power;
-        });
+            r
+        };
+        if ENERGY {
+            (
+                drho.par_iter_mut(),
+                du.par_iter_mut(),
+                dv.par_iter_mut(),
+                de.par_iter_mut(),
+                power.par_iter_mut(),
+            )
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(i, (a, b, c, d, pw))| *pw = write(i, (a, b, c, d)).power);
+        } else {
+            (
+                drho.par_iter_mut(),
+                du.par_iter_mut(),
+                dv.par_iter_mut(),
+                de.par_iter_mut(),
+            )
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(i, o)| {
+                    write(i, o);
+                });
+        }
+        return;
+    };
+    let nb = l.centres.len();
+    let chunks = s.len().div_ceil(LOAD_CHUNK);
+    l.partial.clear();
+    l.partial.resize(chunks * nb.max(1), SolidLoad::default());
+    let (mass, centres) = (l.mass, l.centres);
+    let body = |ch: usize,
+                (drho, du, dv, de): (&mut [f64], &mut [f64], &mut [f64], &mut [f64]),
+                pw: &mut [ParticlePowers],
+                acc: &mut [SolidLoad]| {
+        let i0 = ch * LOAD_CHUNK;
+        for o in 0..drho.len() {
+            let i = i0 + o;
+            let r = isa.run(&task, i);
+            drho[o] = r.drho;
+            du[o] = r.du;
+            dv[o] = r.dv;
+            de[o] = r.de;
+            if ENERGY {
+                pw[o] = r.power;
+            }
+            if !g.list.row(i).is_empty() {
+                crate::ghosts::add_particle_load(i, s, mass[i], &r.ghost, g, k, c, centres, acc);
+            }
+        }
+    };
+    let rows = (
+        drho.par_chunks_mut(LOAD_CHUNK),
+        du.par_chunks_mut(LOAD_CHUNK),
+        dv.par_chunks_mut(LOAD_CHUNK),
+        de.par_chunks_mut(LOAD_CHUNK),
+        l.partial.par_chunks_mut(nb.max(1)),
+    );
+    if ENERGY {
+        (
+            rows.0,
+            rows.1,
+            rows.2,
+            rows.3,
+            rows.4,
+            power.par_chunks_mut(LOAD_CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(ch, (a, b, c, d, acc, pw))| body(ch, (a, b, c, d), pw, acc));
+    } else {
+        rows.into_par_iter()
+            .enumerate()
+            .for_each(|(ch, (a, b, c, d, acc))| body(ch, (a, b, c, d), &mut [], acc));
+    }
+    l.out.clear();
+    l.out.resize(nb, SolidLoad::default());
+    for row in l.partial.chunks(nb.max(1)) {
+        for (x, y) in l.out.iter_mut().zip(row) {
+            x.add_scaled(y, 1.0);
+        }
+    }
 }
 
 /// [`density_gradient_at`] as a [`PerParticle`] task.

@@ -613,6 +613,7 @@ impl Fluid {
                 &mut self.rates,
                 energy,
                 gradient,
+                None,
             );
             self.stage_powers(&[]);
             return Ok(());
@@ -634,6 +635,10 @@ impl Fluid {
             list: &gs.fluid_to_ghost,
             ghosts: &gs.ghosts,
         };
+        for (bi, cen) in gs.centres.iter_mut().enumerate() {
+            *cen = b.torque_centre(bi, t_stage);
+        }
+        // The solids' loads are summed in the rates pass, from the same pair sums.
         rhs::evaluate(
             &mut self.pack,
             &self.list,
@@ -643,19 +648,12 @@ impl Fluid {
             &mut self.rates,
             energy,
             gradient,
-        );
-        for (bi, cen) in gs.centres.iter_mut().enumerate() {
-            *cen = b.torque_centre(bi, t_stage);
-        }
-        crate::ghosts::ghost_loads(
-            &self.pack,
-            &self.p.m,
-            pairs,
-            k,
-            &c,
-            &gs.centres,
-            &mut gs.partial_loads,
-            &mut gs.stage_loads,
+            Some(crate::ghosts::LoadSums {
+                mass: &self.p.m,
+                centres: &gs.centres,
+                partial: &mut gs.partial_loads,
+                out: &mut gs.stage_loads,
+            }),
         );
         if energy {
             let loads = std::mem::take(&mut self.gs.stage_loads);
@@ -1408,6 +1406,145 @@ mod tests {
             };
         }
         Fluid::new(cfg, p).unwrap()
+    }
+
+    /// Fixed ghosts on a lattice in the L-shaped band x < 0 or y < 0 (three particle spacings
+    /// deep) around the fluid lattice of [`lattice`]: the floor (y < 0, solid 0) and the left
+    /// wall (x < 0, solid 1, the corner included) meet at the origin. The fields are set from
+    /// the position alone (a density and velocities that vary over the band).
+    struct Corner {
+        dx: f64,
+        pos: Vec<[f64; 2]>,
+    }
+
+    impl Corner {
+        fn new(n: usize) -> Self {
+            let dx = 1.0 / n as f64;
+            let mut pos = Vec::new();
+            for i in -3..n as i32 {
+                for j in -3..n as i32 {
+                    if i < 0 || j < 0 {
+                        pos.push([(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx]);
+                    }
+                }
+            }
+            Self { dx, pos }
+        }
+    }
+
+    impl GhostBoundary for Corner {
+        fn ghost_count(&self) -> usize {
+            self.pos.len()
+        }
+        fn solid_count(&self) -> usize {
+            2
+        }
+        fn moving(&self) -> bool {
+            false
+        }
+        fn place(&mut self, _t: f64, g: &mut [GhostParticle], nx: &mut [f64], ny: &mut [f64]) {
+            for (k, p) in self.pos.iter().enumerate() {
+                g[k].x = p[0];
+                g[k].y = p[1];
+                g[k].solid = u32::from(p[0] < 0.0);
+                nx[k] = -p[0];
+                ny[k] = -p[1];
+            }
+        }
+        fn max_speed(&self, _t: f64, _dt: f64) -> f64 {
+            0.0
+        }
+        fn fields(&mut self, _view: &StageView<'_>, g: &mut [GhostParticle]) {
+            for s in g.iter_mut() {
+                let (x, y) = (s.x, s.y);
+                s.rho = 1000.0 * (1.0 + 0.01 * (3.0 * x + 5.0 * y).sin());
+                s.vol = self.dx * self.dx;
+                s.u = 0.1 * (2.0 * y).cos();
+                s.v = -0.05 * x;
+                s.u_visc = 0.2 * y;
+                s.v_visc = 0.1 * (x + y);
+                s.gx = 0.0;
+                s.gy = 0.0;
+            }
+        }
+        fn torque_centre(&self, b: usize, _t: f64) -> [f64; 2] {
+            [0.3 - 0.5 * b as f64, -0.2]
+        }
+    }
+
+    #[test]
+    fn loads_summed_in_the_rates_pass_equal_the_pair_by_pair_loads() {
+        let mut f = lattice(20, false);
+        let mut b = Corner::new(20);
+        for i in 0..f.p.len() {
+            let (x, y) = (f.p.x[i], f.p.y[i]);
+            f.p.u[i] = 0.3 * (4.0 * y).sin();
+            f.p.v[i] = 0.2 * (3.0 * x).cos();
+            f.p.rho[i] = 1000.0 * (1.0 + 0.005 * (7.0 * x * y).cos());
+        }
+        f.evaluate_rates_with(Some(&mut b)).unwrap();
+        let fused = f.solid_loads().to_vec();
+        // The rows near the corner hold ghosts of both solids (the pair-by-pair fallback),
+        // the others of one (the sums).
+        let g = &f.gs;
+        let solids = |i: usize| {
+            let mut s: Vec<u32> = g
+                .fluid_to_ghost
+                .row(i)
+                .iter()
+                .map(|&en| g.ghosts[g.fluid_to_ghost.decode(en).0].solid)
+                .collect();
+            s.sort_unstable();
+            s.dedup();
+            s.len()
+        };
+        let kinds: Vec<usize> = (0..f.p.len()).map(solids).collect();
+        assert!(kinds.contains(&1) && kinds.contains(&2), "{kinds:?}");
+        let c = f.constants();
+        let (mut partial, mut reference) = (Vec::new(), Vec::new());
+        with_kernel!(f.cfg.kernel, f.cfg.h, |k| crate::ghosts::ghost_loads(
+            &f.pack,
+            &f.p.m,
+            GhostPairs {
+                list: &g.fluid_to_ghost,
+                ghosts: &g.ghosts,
+            },
+            k,
+            &c,
+            &g.centres,
+            &mut partial,
+            &mut reference,
+        ));
+        assert_eq!(fused.len(), 2);
+        for (a, r) in fused.iter().zip(&reference) {
+            let scale = r.force()[0].abs().max(r.force()[1].abs());
+            assert!(scale > 1.0, "{r:?}");
+            let pairs = [
+                (a.pressure[0], r.pressure[0]),
+                (a.pressure[1], r.pressure[1]),
+                (a.viscous[0], r.viscous[0]),
+                (a.viscous[1], r.viscous[1]),
+                (a.torque_pressure, r.torque_pressure),
+                (a.torque_viscous, r.torque_viscous),
+            ];
+            for (x, y) in pairs {
+                assert!(
+                    (x - y).abs() <= 1e-12 * scale,
+                    "{x} against {y}: {a:?} {r:?}"
+                );
+            }
+            assert!(r.viscous[0] != 0.0 && r.torque_viscous != 0.0, "{r:?}");
+            let p_scale = r.power_pressure.abs().max(1e-30);
+            assert!(
+                (a.power_pressure - r.power_pressure).abs() <= 1e-12 * p_scale,
+                "{a:?} {r:?}"
+            );
+            let v_scale = r.power_viscous.abs().max(1e-30);
+            assert!(
+                (a.power_viscous - r.power_viscous).abs() <= 1e-12 * v_scale,
+                "{a:?} {r:?}"
+            );
+        }
     }
 
     #[test]
