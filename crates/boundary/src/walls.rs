@@ -448,28 +448,39 @@ impl GhostBoundary for Walls {
         self.states_at(t);
         let states = &self.states;
         let gap = 1e-3 * self.dx;
-        let (x, y, u, v) = (&*c.x, &*c.y, &*c.u, &*c.v);
+        let (x, y, u, v, near) = (&*c.x, &*c.y, &*c.u, &*c.v, c.near);
+        // The solid particle i is inside, if any (near a solid only).
+        let inside = |i: usize| -> Option<usize> {
+            if !near[i] {
+                return None;
+            }
+            let p = Point2::new(x[i], y[i]);
+            (0..self.solids.len()).find(|&b| {
+                self.solids[b]
+                    .solid
+                    .contains(&states[b].0.inverse_transform_point(&p))
+            })
+        };
+        // Most steps have no particle inside a solid: a search that allocates nothing first.
+        if !(0..x.len()).into_par_iter().any(|i| inside(i).is_some()) {
+            return 0;
+        }
         // (particle, solid, new position, new velocity)
         let hits: Vec<(usize, usize, Point2<f64>, Vector2<f64>)> = (0..x.len())
             .into_par_iter()
-            .filter(|&i| c.near[i])
             .filter_map(|i| {
-                let p = Point2::new(x[i], y[i]);
-                self.solids.iter().enumerate().find_map(|(b, s)| {
-                    let (frame, kin, centre) = &states[b];
-                    let q = frame.inverse_transform_point(&p);
-                    if !s.solid.contains(&q) {
-                        return None;
-                    }
-                    let bp = s.solid.closest_boundary_point(&q);
-                    let n = frame.rotation * bp.normal;
-                    let surf = frame * bp.point;
-                    let (ub, _) = s.motion.surface_motion(t, kin, *centre, surf);
-                    let vel = Vector2::new(u[i], v[i]);
-                    let wn = (vel - ub).dot(&n);
-                    let new_vel = if wn < 0.0 { vel - n * wn } else { vel };
-                    Some((i, b, surf + n * gap, new_vel))
-                })
+                let b = inside(i)?;
+                let s = &self.solids[b];
+                let (frame, kin, centre) = &states[b];
+                let q = frame.inverse_transform_point(&Point2::new(x[i], y[i]));
+                let bp = s.solid.closest_boundary_point(&q);
+                let n = frame.rotation * bp.normal;
+                let surf = frame * bp.point;
+                let (ub, _) = s.motion.surface_motion(t, kin, *centre, surf);
+                let vel = Vector2::new(u[i], v[i]);
+                let wn = (vel - ub).dot(&n);
+                let new_vel = if wn < 0.0 { vel - n * wn } else { vel };
+                Some((i, b, surf + n * gap, new_vel))
             })
             .collect();
         for &(i, b, pos, vel) in &hits {

@@ -104,4 +104,17 @@ fn wall_contact_moves_particles_out_and_conserves_momentum() {
     ];
     assert!((imp[0][0] + dp[0]).abs() < 1e-12 && (imp[0][1] + dp[1]).abs() < 1e-12);
     assert!((imp[0][1] - (-4.0)).abs() < 1e-12, "impulse {:?}", imp[0]);
+    // All outside now: nothing moves, no impulse.
+    let before = (x.clone(), y.clone(), u.clone(), v.clone(), imp.clone());
+    let mut c = Contact {
+        x: &mut x,
+        y: &mut y,
+        u: &mut u,
+        v: &mut v,
+        m: &m,
+        near: &near,
+        impulse: &mut imp,
+    };
+    assert_eq!(w.contact(0.0, &mut c), 0);
+    assert_eq!((x, y, u, v, imp), before);
 }
