@@ -141,10 +141,25 @@ impl CaseError {
     }
 
     /// Converts ron's error into [`CaseError::Syntax`] or [`CaseError::Schema`], keeping its
-    /// position and wording.
-    pub(crate) fn from_ron(origin: &str, e: ron::error::SpannedError) -> Self {
+    /// position and wording. `text` is the parsed text: a number with a fraction where a
+    /// whole number is expected (ron stops at its `.`) is reported as such, with its field.
+    pub(crate) fn from_ron(origin: &str, text: &str, e: ron::error::SpannedError) -> Self {
         use ron::Error as E;
         let (line, column) = (e.span.start.line, e.span.start.col);
+        if !matches!(e.code, E::Message(_))
+            && let Some((field, value)) = fraction_at(text, line, column)
+        {
+            return CaseError::Schema {
+                origin: origin.to_string(),
+                line,
+                column,
+                message: format!("`{field}` takes a whole number, got {value}"),
+                fix: format!(
+                    "write `{field}` without a fraction, e.g. {}",
+                    value.split('.').next().unwrap_or("1")
+                ),
+            };
+        }
         let message = e.code.to_string();
         let schema = matches!(
             e.code,
@@ -182,6 +197,41 @@ impl CaseError {
             }
         }
     }
+}
+
+/// The field and the number when ron stopped (1-based `line`, `column`) at the `.` of a
+/// number with a fraction written for `field: 10.5` (a whole-number field: ron reads `10`, then
+/// expects a comma).
+fn fraction_at(text: &str, line: usize, column: usize) -> Option<(String, String)> {
+    let l: Vec<char> = text.lines().nth(line.checked_sub(1)?)?.chars().collect();
+    let at = column.checked_sub(1)?;
+    if l.get(at) != Some(&'.') {
+        return None;
+    }
+    let start = (0..at)
+        .rev()
+        .find(|&k| !l[k].is_ascii_digit())
+        .map_or(0, |k| k + 1);
+    let end = (at + 1..l.len())
+        .find(|&k| !(l[k].is_ascii_digit() || matches!(l[k], 'e' | 'E' | '-' | '+')))
+        .unwrap_or(l.len());
+    if start == at || end == at + 1 {
+        return None;
+    }
+    let before: String = l[..start].iter().collect();
+    let before = before.trim_end().strip_suffix(':')?.trim_end();
+    let name: String = before
+        .chars()
+        .rev()
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect();
+    if name.is_empty() {
+        return None;
+    }
+    Some((name, l[start..end].iter().collect()))
 }
 
 /// Shorthand for [`CaseError::Invalid`].

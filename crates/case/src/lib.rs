@@ -127,10 +127,13 @@ pub struct ResolvedReference {
 impl Case {
     /// Parses a case from RON text and checks it. `origin` (a path or a label) prefixes every
     /// error message. Parse errors carry ron's line, column and wording.
+    ///
+    /// A leading UTF-8 byte-order mark (as some Windows editors write) is skipped.
     pub fn from_ron_str(text: &str, origin: &str) -> Result<Case, CaseError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut case: Case = ron::Options::default()
             .from_str(text)
-            .map_err(|e| CaseError::from_ron(origin, e))?;
+            .map_err(|e| CaseError::from_ron(origin, text, e))?;
         case.origin = origin.to_string();
         case.check()?;
         Ok(case)

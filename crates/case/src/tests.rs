@@ -510,6 +510,37 @@ fn parse_errors_carry_position_and_kind() {
     assert!(e.to_string().starts_with("/nonexistent/x.ron: "));
 }
 
+/// A whole-number field written with a fraction is named, with its value (ron alone says
+/// "Expected comma" at the `.`; issue 16).
+#[test]
+fn a_fraction_in_a_whole_number_field_is_named() {
+    let (e, s) = err_of("divisions: 50", "divisions: 10.5");
+    assert!(matches!(e, CaseError::Schema { .. }), "{s}");
+    assert!(
+        s.contains("`divisions` takes a whole number, got 10.5") && s.contains("e.g. 10"),
+        "{s}"
+    );
+    let (_, s) = err_of("divisions: 50", "divisions: 1.5e1");
+    assert!(s.contains("got 1.5e1"), "{s}");
+    // A float field keeps its fraction; other syntax errors keep ron's wording.
+    assert!(patched("cfl: 1.0", "cfl: 1.5").is_ok());
+    let (e, s) = err_of("cfl: 1.0,", "cfl: 1.0,,");
+    assert!(
+        matches!(e, CaseError::Syntax { .. }) && !s.contains("whole number"),
+        "{s}"
+    );
+}
+
+/// A UTF-8 byte-order mark before the case is skipped (issue 16: it gave "Expected opening
+/// `(`").
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let t = text("elliptic_patch.ron");
+    let with = Case::from_ron_str(&format!("\u{feff}{t}"), "bom.ron").unwrap();
+    let without = Case::from_ron_str(&t, "bom.ron").unwrap();
+    assert_eq!(with, without);
+}
+
 #[test]
 fn set_overrides_and_rechecks() {
     let mut c = load("elliptic_patch.ron");

@@ -92,3 +92,29 @@ fn bad_input_exits_with_field_and_fix() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("KEY=VALUE"));
 }
+
+/// Warnings and logs written to a file or a pipe carry no terminal colour codes (issue 16).
+#[test]
+fn logs_to_a_pipe_have_no_colour_codes() {
+    let dir = std::env::temp_dir().join(format!("marea-cli-ansi-{}", std::process::id()));
+    let o = marea()
+        .env("RUST_LOG", "marea=debug")
+        .args([
+            "run",
+            "cases/elliptic_patch.ron",
+            "--quiet",
+            "--set",
+            "resolution=10",
+            "--set",
+            "end_time=0.001",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("DEBUG"), "no log line to check in:\n{err}");
+    assert!(!err.contains('\u{1b}'), "colour codes in:\n{err:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
