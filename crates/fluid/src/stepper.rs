@@ -58,8 +58,8 @@ pub enum FluidError {
         step: u64,
         /// Time at the start of the failed step (s).
         time: f64,
-        /// Advice.
-        fix: &'static str,
+        /// What was exceeded and the advice.
+        fix: String,
     },
     /// A particle moved farther within a step than the neighbour list's skin allows (its
     /// predicted displacement was exceeded): the step is abandoned, the fluid keeps its
@@ -1014,12 +1014,19 @@ impl Fluid {
                 Some(&(f, v)) => (
                     f,
                     v,
-                    "a non-finite value: reduce the CFL number or refine the resolution",
+                    "a non-finite value: reduce the CFL number or refine the resolution"
+                        .to_string(),
                 ),
                 None => (
                     "rho",
                     a.rho[i],
-                    "|ρ − ρ0| > the allowed deviation of ρ0: raise c0 (≥ 10 U_max) or reduce the CFL number",
+                    format!(
+                        "|ρ − ρ0| = {:.4e} kg/m³ is above the allowed deviation {tol:.4e} kg/m³ \
+                         ({} of ρ0 = {rho0} kg/m³, `numerics.max_density_deviation`): raise c0 \
+                         (≥ 10 U_max) or reduce the CFL number",
+                        (a.rho[i] - rho0).abs(),
+                        self.cfg.max_density_deviation,
+                    ),
                 ),
             };
             return Err(FluidError::Unstable {
@@ -1749,6 +1756,27 @@ mod tests {
         assert!(
             e.to_string().contains("beyond its neighbour-list skin"),
             "{e}"
+        );
+    }
+
+    /// The density stop says by how much and what the allowed deviation is (issue 16).
+    #[test]
+    fn density_stop_names_the_allowed_deviation() {
+        let mut f = lattice(16, true);
+        f.cfg.max_density_deviation = 0.01;
+        let victim = f.p.id.iter().position(|&id| id == 77).unwrap();
+        f.p.rho[victim] = 1050.0;
+        let e = f.step(f64::INFINITY).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(e, FluidError::Unstable { field: "rho", .. }),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("particle 77")
+                && msg.contains("allowed deviation 1.0000e1 kg/m³")
+                && msg.contains("(0.01 of ρ0 = 1000 kg/m³, `numerics.max_density_deviation`)"),
+            "{msg}"
         );
     }
 
