@@ -184,6 +184,8 @@ fn example(key: &str) -> &'static str {
         "numerics.kernel" => "WendlandC2",
         "numerics.wall_contact" => "true",
         "numerics.ghost_divergence" => "Wall",
+        "numerics.shifting" => "Fickian",
+        "numerics.density_gradient" => "StepStart",
         "output.energy" => "0.01 (interval in s), on, budget (without the MLS split), or None",
         "output.dir" => "out/run1",
         _ => "0.5",

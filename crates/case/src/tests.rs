@@ -879,3 +879,35 @@ fn tabulated_motion_errors() {
     assert!(e.contains("increase strictly"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The example a refused `--set` suggests is itself accepted (issue 16: `numerics.shifting`
+/// suggested `=0.5`), for every key whose example is one value.
+#[test]
+fn the_suggested_set_value_is_accepted() {
+    for key in crate::SET_KEYS {
+        let mut c = load("elliptic_patch.ron");
+        // (`output.dir` takes any name.)
+        let Err(e) = c.set(key, "Bogus") else {
+            continue;
+        };
+        let CaseError::Set { fix, .. } = &e else {
+            panic!("{key}: {e}");
+        };
+        let example = fix
+            .split('`')
+            .nth(1)
+            .and_then(|s| s.split_once('='))
+            .map(|(_, v)| v.to_string())
+            .unwrap_or_else(|| panic!("{key}: no example in {fix}"));
+        if example.contains(' ') || key.contains("NAME") {
+            continue;
+        }
+        let mut c = load("elliptic_patch.ron");
+        if let Err(e) = c.set(key, &example) {
+            assert!(
+                !matches!(e, CaseError::Set { .. }),
+                "{key}: its own example `{example}` is refused: {e}"
+            );
+        }
+    }
+}
