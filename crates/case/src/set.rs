@@ -161,7 +161,30 @@ impl Case {
                     && !name.is_empty()
                 {
                     let v = num()?;
-                    self.constants.insert(name.to_string(), v);
+                    // Only a constant of the case: a new one would be read by no formula.
+                    let Some(slot) = self.constants.get_mut(name) else {
+                        let known: Vec<&str> = self.constants.keys().map(|k| k.as_str()).collect();
+                        let near = known.iter().find(|k| k.eq_ignore_ascii_case(name));
+                        return Err(CaseError::Set {
+                            origin: self.origin.clone(),
+                            key: key.to_string(),
+                            value: raw.to_string(),
+                            problem: format!(
+                                "the case has no constant `{name}` (its constants: {})",
+                                if known.is_empty() {
+                                    "none".to_string()
+                                } else {
+                                    known.join(", ")
+                                }
+                            ),
+                            fix: match near {
+                                Some(k) => format!("names are case-sensitive: `--set constants.{k}={raw}`"),
+                                None => "set one of those, or add the constant to `constants` in the case file"
+                                    .to_string(),
+                            },
+                        });
+                    };
+                    *slot = v;
                     return Ok(());
                 }
                 return Err(CaseError::Set {

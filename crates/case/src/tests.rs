@@ -911,3 +911,24 @@ fn the_suggested_set_value_is_accepted() {
         }
     }
 }
+
+/// `--set constants.X` changes a constant of the case; a name the case does not have is
+/// refused with its constants and, for a mismatch of case, the right name (issue 16:
+/// `constants.a0=50` was accepted and changed nothing).
+#[test]
+fn setting_an_unknown_constant_is_refused() {
+    let mut c = load("elliptic_patch.ron");
+    let e = c.set("constants.a0", "50").unwrap_err();
+    let s = e.to_string();
+    assert!(matches!(e, CaseError::Set { .. }), "{s}");
+    assert!(
+        s.contains("no constant `a0`")
+            && s.contains("A0, R")
+            && s.contains("`--set constants.A0=50`"),
+        "{s}"
+    );
+    let e = c.set("constants.speed", "1").unwrap_err().to_string();
+    assert!(e.contains("add the constant to `constants`"), "{e}");
+    c.set("constants.A0", "50").unwrap();
+    assert_eq!(c.constants["A0"], 50.0);
+}
