@@ -146,8 +146,13 @@ impl Case {
         let text = std::fs::read_to_string(path).map_err(|e| CaseError::Read {
             origin: origin.clone(),
             message: e.to_string(),
-            fix: "give the path of an existing case file, e.g. cases/elliptic_patch.ron"
-                .to_string(),
+            fix: if e.kind() == std::io::ErrorKind::InvalidData {
+                "the file is not UTF-8 text (a binary file?): give a RON case file, e.g. \
+                 cases/elliptic_patch.ron"
+            } else {
+                "give the path of an existing case file, e.g. cases/elliptic_patch.ron"
+            }
+            .to_string(),
         })?;
         Case::from_ron_str(&text, &origin)
     }

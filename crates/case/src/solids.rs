@@ -795,7 +795,23 @@ pub(crate) fn read_pairs(path: &Path) -> Result<Vec<(f64, f64)>, String> {
         }
     }
     if out.is_empty() {
-        return Err("no data rows".into());
+        let data = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'));
+        let sep = data
+            .clone()
+            .find_map(|l| [';', '\t'].into_iter().find(|&c| l.contains(c)));
+        return Err(match sep {
+            Some(c) => format!(
+                "no data rows: the lines are separated by {} instead of commas; write each row as \
+                 two numbers separated by a comma with `.` as the decimal mark, e.g. `0.1,2.5`",
+                if c == ';' { "`;`" } else { "tabs" }
+            ),
+            None => "no data rows: write each row as two numbers separated by a comma, e.g. \
+                     `0.1,2.5`"
+                .into(),
+        });
     }
     Ok(out)
 }

@@ -932,3 +932,36 @@ fn setting_an_unknown_constant_is_refused() {
     c.set("constants.A0", "50").unwrap();
     assert_eq!(c.constants["A0"], 50.0);
 }
+
+/// A binary file is called one, not a missing file; a table with `;` or tabs says so
+/// (issue 16: "give the path of an existing case file" and "no data rows").
+#[test]
+fn binary_case_files_and_semicolon_tables_are_named() {
+    let dir = std::env::temp_dir().join(format!("marea-case-bin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bin = dir.join("bin.ron");
+    std::fs::write(&bin, [0u8, 1, 2, 0xff, 0xfe]).unwrap();
+    let e = Case::load(&bin).unwrap_err();
+    assert!(matches!(e, CaseError::Read { .. }), "{e}");
+    assert!(e.to_string().contains("not UTF-8 text"), "{e}");
+    for (text, want) in [
+        ("t;p\n0,1;2,5\n0,2;2,6\n", "separated by `;`"),
+        ("t\tp\n0.1\t2.5\n", "separated by tabs"),
+        ("t p\n0.1 2.5\n", "two numbers separated by a comma"),
+    ] {
+        let f = dir.join("table.csv");
+        std::fs::write(&f, text).unwrap();
+        let e = crate::solids::read_pairs(&f).unwrap_err();
+        assert!(
+            e.contains("no data rows") && e.contains(want),
+            "{text:?}: {e}"
+        );
+    }
+    let f = dir.join("good.csv");
+    std::fs::write(&f, "t,p\n0.1, 2.5\n0.2,2.6\n").unwrap();
+    assert_eq!(
+        crate::solids::read_pairs(&f).unwrap(),
+        [(0.1, 2.5), (0.2, 2.6)]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
