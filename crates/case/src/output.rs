@@ -51,6 +51,45 @@ pub fn check_writable(dir: &Path) -> Result<(), CaseError> {
     Ok(())
 }
 
+/// As [`check_writable`] without creating anything (for `marea check`): an existing `dir`
+/// gets the probe file (written and removed); a missing one is checked through its nearest
+/// existing ancestor, which must be a writable folder. Returns whether `dir` exists.
+pub fn check_creatable(dir: &Path) -> Result<bool, CaseError> {
+    let fail = |what: String| CaseError::Output {
+        dir: dir.to_path_buf(),
+        problem: what,
+        fix: "choose a writable folder with --set output.dir=PATH".to_string(),
+    };
+    if dir.is_dir() {
+        check_writable(dir)?;
+        return Ok(true);
+    }
+    let mut up = dir;
+    let ancestor = loop {
+        match up.parent() {
+            Some(p) if p.as_os_str().is_empty() => break Path::new("."),
+            Some(p) if p.exists() => break p,
+            Some(p) => up = p,
+            None => break Path::new("."),
+        }
+    };
+    if dir.exists() || !ancestor.is_dir() {
+        let what = if dir.exists() { dir } else { ancestor };
+        return Err(fail(format!("{} is not a folder", what.display())));
+    }
+    let probe = ancestor.join(format!(".marea-write-probe-{}", std::process::id()));
+    File::create(&probe)
+        .and_then(|mut f| f.write_all(b"probe\n"))
+        .and_then(|_| fs::remove_file(&probe))
+        .map_err(|e| {
+            fail(format!(
+                "cannot create the folder: {} is not writable: {e}",
+                ancestor.display()
+            ))
+        })?;
+    Ok(false)
+}
+
 /// Full-precision, round-trip text of a float (`{:e}`, e.g. `1.5e-4`).
 fn num(v: f64) -> String {
     format!("{v:e}")

@@ -835,6 +835,15 @@ mod writers {
             s.contains("output.dir") && s.contains("--set output.dir="),
             "{s}"
         );
+        // `marea check` creates nothing (issue 16): a missing folder is checked through its
+        // nearest existing ancestor.
+        let missing = base.join("c/d");
+        assert!(!output::check_creatable(&missing).unwrap());
+        assert!(!base.join("c").exists());
+        assert!(output::check_creatable(&dir).unwrap());
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "probe removed");
+        let e = output::check_creatable(&cargo).unwrap_err().to_string();
+        assert!(e.contains("Cargo.toml is not a folder"), "{e}");
         std::fs::remove_dir_all(&base).unwrap();
     }
 }

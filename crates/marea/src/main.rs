@@ -121,8 +121,9 @@ fn real_main() -> Result<()> {
                 c.end_time, d.steps_estimate
             );
             println!("  output      {}", c.output.dir.display());
-            match marea_case::output::check_writable(&c.output.dir) {
-                Ok(()) => println!("  output folder is writable"),
+            match marea_case::output::check_creatable(&c.output.dir) {
+                Ok(true) => println!("  output folder is writable"),
+                Ok(false) => println!("  output folder does not exist yet: `run` creates it"),
                 Err(e) => println!("  warning: {e}"),
             }
             if !no_estimate {

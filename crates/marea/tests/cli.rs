@@ -118,3 +118,36 @@ fn logs_to_a_pipe_have_no_colour_codes() {
     assert!(!err.contains('\u{1b}'), "colour codes in:\n{err:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `check` creates no output folder (issue 16); it says that `run` will.
+#[test]
+fn check_creates_no_output_folder() {
+    let dir = std::env::temp_dir().join(format!("marea-cli-check-{}/out", std::process::id()));
+    let o = marea()
+        .args([
+            "check",
+            "cases/elliptic_patch.ron",
+            "--no-estimate",
+            "--set",
+            "resolution=10",
+        ])
+        .arg("--set")
+        .arg(format!("output.dir={}", dir.display()))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("does not exist yet: `run` creates it"),
+        "{out}"
+    );
+    assert!(
+        !dir.parent().unwrap().exists(),
+        "{} was created",
+        dir.display()
+    );
+}
