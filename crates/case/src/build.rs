@@ -215,6 +215,9 @@ impl Case {
         let solids = self.build_solids(support, dx, &known)?;
         let probe_references = self.resolve_probes(&known)?;
         let mut hit = vec![false; self.fluid.len()];
+        // Per region: a node kept as fluid, and the first solid that took one of its nodes.
+        let mut kept = vec![false; self.fluid.len()];
+        let mut covered_by: Vec<Option<usize>> = vec![None; self.fluid.len()];
         let (mut px, mut py) = (Vec::new(), Vec::new());
         for &y in &ys {
             for &x in &xs {
@@ -225,13 +228,41 @@ impl Case {
                         inside = true;
                     }
                 }
+                if !inside {
+                    continue;
+                }
                 // Nodes inside a solid hold its ghosts, not fluid.
                 let p = nalgebra::Point2::new(x, y);
-                if inside && !solids.iter().any(|s| s.solid.contains(&p)) {
+                let solid = solids.iter().position(|s| s.solid.contains(&p));
+                for (k, r) in self.fluid.iter().enumerate() {
+                    if r.contains(x, y) {
+                        match solid {
+                            None => kept[k] = true,
+                            Some(b) => {
+                                covered_by[k].get_or_insert(b);
+                            }
+                        }
+                    }
+                }
+                if solid.is_none() {
                     px.push(x);
                     py.push(y);
                 }
             }
+        }
+        if let Some(k) = (0..self.fluid.len()).find(|&k| hit[k] && !kept[k]) {
+            let b = covered_by[k].unwrap_or(0);
+            return Err(invalid(
+                o,
+                format!("fluid[{k}]"),
+                format!("{:?}", self.fluid[k]),
+                format!(
+                    "every particle of this region lies inside a solid (solid `{}` among them): \
+                     the region holds no fluid",
+                    solids.get(b).map_or("?", |s| s.name.as_str())
+                ),
+                "move or shrink the solid, or place the region outside it",
+            ));
         }
         if let Some(k) = hit.iter().position(|&b| !b) {
             let r = &self.fluid[k];

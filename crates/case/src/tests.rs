@@ -974,3 +974,22 @@ fn binary_case_files_and_semicolon_tables_are_named() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A fluid region that lies wholly inside a solid is named with the solid (issue 16: the
+/// stepper's "the particle set is inconsistent or empty (0 particles); report this").
+#[test]
+fn a_region_inside_a_solid_is_named() {
+    let t = text("hydrostatic.ron");
+    let from = "(name: \"tank\", shape: Tank(inner_min: (0.0, 0.0), inner_max: (2.0, 1.5))),";
+    assert!(t.contains(from));
+    let to = format!(
+        "{from}\n        (name: \"block\", shape: Rectangle(min: (-0.5, -0.5), max: (2.5, 1.2))),"
+    );
+    let e = Case::from_ron_str(&t.replacen(from, &to, 1), "covered.ron").unwrap_err();
+    let s = e.to_string();
+    assert!(matches!(e, CaseError::Invalid { .. }), "{s}");
+    assert!(
+        s.contains("`fluid[0]`") && s.contains("inside a solid") && s.contains("`block`"),
+        "{s}"
+    );
+}
