@@ -993,3 +993,23 @@ fn a_region_inside_a_solid_is_named() {
         "{s}"
     );
 }
+
+/// An initial flow faster than the speed scale that sets c0 is refused before the run
+/// (issue 16: it ended as "particle 117 left the domain").
+#[test]
+fn an_initial_speed_above_u_max_is_refused() {
+    let mut c = load("elliptic_patch.ron");
+    let e = c.set("numerics.u_max", "Some(1.0)").unwrap_err();
+    let s = e.to_string();
+    assert!(matches!(e, CaseError::Invalid { .. }), "{s}");
+    assert!(
+        s.contains("`initial.velocity`")
+            && s.contains("above the speed scale U_max = 1.0000e0 m/s (numerics.u_max)")
+            && s.contains("state numerics.u_max: Some("),
+        "{s}"
+    );
+    // At the scale of the flow it runs.
+    let mut c = load("elliptic_patch.ron");
+    let top = c.derived().unwrap().u_max;
+    c.set("numerics.u_max", &format!("Some({top})")).unwrap();
+}
