@@ -316,32 +316,6 @@ impl Case {
                 m
             }
         };
-        // The initial flow must not outrun the speed scale that sets c0 (SPEC §1: the Mach
-        // number stays ≤ 0.1 only for speeds up to U_max).
-        if let Some(i) = (0..n).max_by(|&a, &b| u[a].hypot(v[a]).total_cmp(&u[b].hypot(v[b])))
-            && u[i].hypot(v[i]) > u_max * (1.0 + 1e-9)
-        {
-            let s0 = u[i].hypot(v[i]);
-            let source = match self.numerics.u_max {
-                Some(_) => "numerics.u_max".to_string(),
-                None => format!("√(2|g|H) of the domain height, {u_max:.4e} m/s"),
-            };
-            return Err(invalid(
-                o,
-                "initial.velocity",
-                format!("{:?}", self.initial.velocity),
-                format!(
-                    "the initial speed reaches {s0:.4e} m/s at ({:.4e}, {:.4e}) m, above the \
-                     speed scale U_max = {u_max:.4e} m/s ({source}) that sets c0 = 10 U_max",
-                    px[i], py[i]
-                ),
-                format!(
-                    "state numerics.u_max: Some({}) or more (c0 follows), or lower the initial \
-                     velocity",
-                    round_up(s0)
-                ),
-            ));
-        }
         let p_max = p.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         let c0 = match self.numerics.c0 {
             Some(c0) => {
@@ -365,6 +339,31 @@ impl Case {
             }
             None => 10.0 * u_max.max((p_max / rho0).sqrt()),
         };
+        // The initial flow must stay within the weakly-compressible range the sound speed is
+        // chosen for (SPEC §1: c0 ≥ 10 U_max, Mach ≤ 0.1).
+        if let Some(i) = (0..n).max_by(|&a, &b| u[a].hypot(v[a]).total_cmp(&u[b].hypot(v[b])))
+            && u[i].hypot(v[i]) > 0.1 * c0 * (1.0 + 1e-9)
+        {
+            let s0 = u[i].hypot(v[i]);
+            return Err(invalid(
+                o,
+                "initial.velocity",
+                format!("{:?}", self.initial.velocity),
+                format!(
+                    "the initial speed reaches {s0:.4e} m/s at ({:.4e}, {:.4e}) m, above c0/10 = \
+                     {:.4e} m/s (U_max = {u_max:.4e} m/s): the Mach number would exceed 0.1 \
+                     (SPEC §1)",
+                    px[i],
+                    py[i],
+                    0.1 * c0
+                ),
+                format!(
+                    "state numerics.u_max: Some({}) or more (c0 follows), or lower the initial \
+                     velocity",
+                    round_up(s0)
+                ),
+            ));
+        }
         let dev = p_max / (c0 * c0);
         if dev > 0.01 * rho0 * (1.0 + 1e-9) {
             let value = match &self.initial.pressure {

@@ -343,6 +343,11 @@ fn c0_and_pressure_checks() {
         .replace("\"A0\": 100.0", "\"A0\": 200.0");
     assert!(Case::from_ron_str(&t, "t").is_ok());
     let t = t.replace("\"A0\": 200.0", "\"A0\": 400.0");
+    // The flow of A0 = 400 (up to 400 m/s) outruns u_max = 200: refused for its speed first.
+    let s = Case::from_ron_str(&t, "t").unwrap_err().to_string();
+    assert!(s.contains("initial.velocity"), "{s}");
+    // The same pressure field at rest: 8e7 Pa is 2 % of ρ0 at c0 = 2000.
+    let t = t.replace("(\"-A0*x\", \"A0*y\")", "(\"0\", \"0\")");
     let s = Case::from_ron_str(&t, "t").unwrap_err().to_string();
     assert!(
         s.contains("initial.pressure") && s.contains("raise c0"),
@@ -357,9 +362,11 @@ fn c0_and_pressure_checks() {
         s.contains("numerics.u_max") && s.contains("state numerics.u_max"),
         "{s}"
     );
-    // With gravity U_max = √(2 g H), H = 2 m here.
+    // With gravity U_max = √(2 g H), H = 2 m here (the fluid at rest: the patch's 100 m/s
+    // would be above c0/10).
     let t = text("elliptic_patch.ron")
         .replace("u_max: Some(100.0)", "u_max: None")
+        .replace("(\"-A0*x\", \"A0*y\")", "(\"0\", \"0\")")
         .replace("gravity: (0.0, 0.0)", "gravity: (0.0, -9.81)");
     let d = Case::from_ron_str(&t, "t").unwrap().derived().unwrap();
     assert!((d.u_max - (2.0f64 * 9.81 * 2.0).sqrt()).abs() < 1e-12);
@@ -999,12 +1006,14 @@ fn a_region_inside_a_solid_is_named() {
 #[test]
 fn an_initial_speed_above_u_max_is_refused() {
     let mut c = load("elliptic_patch.ron");
+    // c0 = 10 max(U_max, √(p_max/ρ0)) ≈ 707 m/s (p_max on the lattice): the patch's 100 m/s
+    // is above c0/10.
     let e = c.set("numerics.u_max", "Some(1.0)").unwrap_err();
     let s = e.to_string();
     assert!(matches!(e, CaseError::Invalid { .. }), "{s}");
     assert!(
         s.contains("`initial.velocity`")
-            && s.contains("above the speed scale U_max = 1.0000e0 m/s (numerics.u_max)")
+            && s.contains("above c0/10 = 7.0704e1 m/s (U_max = 1.0000e0 m/s)")
             && s.contains("state numerics.u_max: Some("),
         "{s}"
     );
