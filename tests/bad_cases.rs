@@ -75,6 +75,12 @@ const EXPECTED: &[Expect] = &[
         fix: "raise c0",
     },
     Expect {
+        file: "initial_speed_too_large",
+        kind: "invalid",
+        field: "`initial.velocity`",
+        fix: "state numerics.u_max: Some(150) or more",
+    },
+    Expect {
         file: "region_too_small",
         kind: "invalid",
         field: "`fluid[1]`",

@@ -339,6 +339,29 @@ impl Case {
             }
             None => 10.0 * u_max.max((p_max / rho0).sqrt()),
         };
+        let dev = p_max / (c0 * c0);
+        if dev > 0.01 * rho0 * (1.0 + 1e-9) {
+            let value = match &self.initial.pressure {
+                Pressure::Formula(t) => format!("Formula({t:?})"),
+                Pressure::PoissonRectangle { source, terms } => {
+                    format!("PoissonRectangle(source: {source:?}, terms: {terms})")
+                }
+            };
+            return Err(invalid(
+                o,
+                "initial.pressure",
+                value,
+                format!(
+                    "the largest initial |p| = {p_max} Pa gives |ρ − ρ0| = {dev} kg/m³ = {} % of \
+                     ρ0 with c0 = {c0} m/s, above 1 %",
+                    100.0 * dev / rho0
+                ),
+                format!(
+                    "raise c0 to ≥ {} m/s (numerics.c0) or set c0: None to derive it",
+                    round_up(10.0 * (p_max / rho0).sqrt())
+                ),
+            ));
+        }
         // The initial flow must stay within the weakly-compressible range the sound speed is
         // chosen for (SPEC §1: c0 ≥ 10 U_max, Mach ≤ 0.1).
         if let Some(i) = (0..n).max_by(|&a, &b| u[a].hypot(v[a]).total_cmp(&u[b].hypot(v[b])))
@@ -361,29 +384,6 @@ impl Case {
                     "state numerics.u_max: Some({}) or more (c0 follows), or lower the initial \
                      velocity",
                     round_up(s0)
-                ),
-            ));
-        }
-        let dev = p_max / (c0 * c0);
-        if dev > 0.01 * rho0 * (1.0 + 1e-9) {
-            let value = match &self.initial.pressure {
-                Pressure::Formula(t) => format!("Formula({t:?})"),
-                Pressure::PoissonRectangle { source, terms } => {
-                    format!("PoissonRectangle(source: {source:?}, terms: {terms})")
-                }
-            };
-            return Err(invalid(
-                o,
-                "initial.pressure",
-                value,
-                format!(
-                    "the largest initial |p| = {p_max} Pa gives |ρ − ρ0| = {dev} kg/m³ = {} % of \
-                     ρ0 with c0 = {c0} m/s, above 1 %",
-                    100.0 * dev / rho0
-                ),
-                format!(
-                    "raise c0 to ≥ {} m/s (numerics.c0) or set c0: None to derive it",
-                    round_up(10.0 * (p_max / rho0).sqrt())
                 ),
             ));
         }

@@ -343,11 +343,6 @@ fn c0_and_pressure_checks() {
         .replace("\"A0\": 100.0", "\"A0\": 200.0");
     assert!(Case::from_ron_str(&t, "t").is_ok());
     let t = t.replace("\"A0\": 200.0", "\"A0\": 400.0");
-    // The flow of A0 = 400 (up to 400 m/s) outruns u_max = 200: refused for its speed first.
-    let s = Case::from_ron_str(&t, "t").unwrap_err().to_string();
-    assert!(s.contains("initial.velocity"), "{s}");
-    // The same pressure field at rest: 8e7 Pa is 2 % of ρ0 at c0 = 2000.
-    let t = t.replace("(\"-A0*x\", \"A0*y\")", "(\"0\", \"0\")");
     let s = Case::from_ron_str(&t, "t").unwrap_err().to_string();
     assert!(
         s.contains("initial.pressure") && s.contains("raise c0"),
