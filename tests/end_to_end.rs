@@ -157,16 +157,11 @@ fn the_end_state_is_written_when_the_end_time_is_not_an_output_time() {
 
 #[test]
 fn blow_up_names_particle_step_time_and_keeps_last_good_frame() {
-    // The elliptic patch with a velocity 10 × the stated U_max (the checks only see the
-    // stated one): Mach ≈ 1, the density leaves the ±10 % band within a few steps and the run
-    // must stop with a clear error.
-    let text = std::fs::read_to_string(workspace().join("cases/elliptic_patch.ron"))
-        .unwrap()
-        .replace(
-            r#"velocity: ("-A0*x", "A0*y")"#,
-            r#"velocity: ("-10*A0*x", "10*A0*y")"#,
-        );
-    assert!(text.contains("10*A0*y"));
+    // The elliptic patch with a velocity 10 × the stated U_max: Mach ≈ 1, the density leaves
+    // the ±10 % band within a few steps and the run must stop with a clear error. The case
+    // check refuses such a velocity (bad case `initial_speed_too_large`), so the built scene's
+    // particles are sped up after it.
+    let text = std::fs::read_to_string(workspace().join("cases/elliptic_patch.ron")).unwrap();
     let mut case = Case::from_ron_str(&text, "blow-up test").unwrap();
     let out = temp_dir("blowup");
     for (k, v) in [
@@ -177,7 +172,15 @@ fn blow_up_names_particle_step_time_and_keeps_last_good_frame() {
     ] {
         case.set(k, v).unwrap();
     }
-    let mut sim = Simulation::new(case.build().unwrap(), true).unwrap();
+    let mut scene = case.build().unwrap();
+    let cfg = scene.fluid.config().clone();
+    let mut p = scene.fluid.particles().clone();
+    for i in 0..p.len() {
+        p.u[i] *= 10.0;
+        p.v[i] *= 10.0;
+    }
+    scene.fluid = marea_fluid::Fluid::new(cfg, p).unwrap();
+    let mut sim = Simulation::new(scene, true).unwrap();
     let err = sim.run(false).unwrap_err();
     let msg = err.to_string();
     assert!(
