@@ -7,7 +7,18 @@
 
 use crate::error::CaseError;
 use exmex::prelude::*;
+use exmex::{FloatOpsFactory, MatchLiteral};
 use std::collections::BTreeMap;
+
+exmex::literal_matcher_from_pattern!(
+    SciNumber,
+    r"^(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][+-]?[0-9]+)?"
+);
+
+/// The expressions of case files: exmex's float operators, with number literals that may
+/// carry an exponent (`1e-4`, `2.5E3`, `.5e+1`), as the RON fields accept (exmex's own
+/// literals have none, so `-1e2*x` read as `1`, the variable `e2`, … and failed).
+pub(crate) type Expr = FlatEx<f64, FloatOpsFactory<f64>, SciNumber>;
 
 /// Where a variable of a parsed formula takes its value from.
 #[derive(Clone, Copy, Debug)]
@@ -23,7 +34,7 @@ pub struct Formula {
     field: String,
     text: String,
     /// Boxed: a FlatEx is ~20 kB on the stack.
-    expr: Box<FlatEx<f64>>,
+    expr: Box<Expr>,
     slots: Vec<Slot>,
 }
 
@@ -45,7 +56,7 @@ impl Formula {
             problem,
             fix,
         };
-        let expr = FlatEx::<f64>::parse(text).map_err(|e| {
+        let expr = Expr::parse(text).map_err(|e| {
             err(
                 format!("the formula does not parse: {e}"),
                 "write an expression such as \"-A0*x\" or \"rho0*g*(H-y)\" (operators + - * / ^, \
@@ -172,6 +183,29 @@ mod tests {
         assert!(f.depends_on_position());
         let p = Formula::parse("t", "p", "rho0*sin(pi*x/2)", &known(), true).unwrap();
         assert!((p.eval(1.0, 0.0) - 1000.0).abs() < 1e-9);
+    }
+
+    /// Scientific notation, as the RON fields accept it (issue 16: `-1e2*x` gave exmex's
+    /// "we have 1 ops and 3 node…").
+    #[test]
+    fn numbers_take_an_exponent() {
+        for (text, x, want) in [
+            ("-1e2*x", 0.5, -50.0),
+            ("2.5E-1", 0.0, 0.25),
+            ("1e+3 + x", 1.0, 1001.0),
+            (".5e1*x", 2.0, 10.0),
+            ("3.", 0.0, 3.0),
+            ("A0*1e-2", 0.0, 1.0),
+            ("exp(1e0)", 0.0, std::f64::consts::E),
+        ] {
+            let f = Formula::parse("t", "f", text, &known(), true)
+                .unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert!(
+                (f.eval(x, 0.0) - want).abs() < 1e-12,
+                "{text}: {}",
+                f.eval(x, 0.0)
+            );
+        }
     }
 
     #[test]

@@ -137,7 +137,7 @@ fn dof(d: DofSpec) -> Dof {
 /// differentiation).
 #[derive(Clone, Debug)]
 pub(crate) struct TimeFormula {
-    f: [FlatEx<f64>; 3],
+    f: [crate::formula::Expr; 3],
     /// Values of the variables, with `t` at `t_slot` (overwritten per evaluation).
     values: Vec<f64>,
     t_slot: Option<usize>,
@@ -157,7 +157,7 @@ impl TimeFormula {
             problem,
             fix,
         };
-        let f0 = FlatEx::<f64>::parse(text).map_err(|e| {
+        let f0 = crate::formula::Expr::parse(text).map_err(|e| {
             err(
                 format!("the formula does not parse: {e}"),
                 "write an expression of t such as \"0.1*sin(2*pi*t)\"".to_string(),
@@ -183,7 +183,7 @@ impl TimeFormula {
         }
         let (f1, f2) = match t_slot {
             Some(k) => {
-                let d = |f: FlatEx<f64>| {
+                let d = |f: crate::formula::Expr| {
                     f.partial(k).map_err(|e| {
                         err(
                             format!("the formula cannot be differentiated: {e}"),
@@ -196,8 +196,8 @@ impl TimeFormula {
                 (f1, f2)
             }
             None => {
-                let zero =
-                    FlatEx::<f64>::parse("0").map_err(|e| err(e.to_string(), String::new()))?;
+                let zero = crate::formula::Expr::parse("0")
+                    .map_err(|e| err(e.to_string(), String::new()))?;
                 (zero.clone(), zero)
             }
         };
