@@ -7,7 +7,7 @@
 
 use crate::error::CaseError;
 use exmex::prelude::*;
-use exmex::{FloatOpsFactory, MatchLiteral};
+use exmex::{FloatOpsFactory, MakeOperators, MatchLiteral};
 use std::collections::BTreeMap;
 
 exmex::literal_matcher_from_pattern!(
@@ -57,12 +57,15 @@ impl Formula {
             fix,
         };
         let expr = Expr::parse(text).map_err(|e| {
-            err(
-                format!("the formula does not parse: {e}"),
-                "write an expression such as \"-A0*x\" or \"rho0*g*(H-y)\" (operators + - * / ^, \
-                 functions sin cos exp sqrt …)"
-                    .to_string(),
-            )
+            let (problem, fix) = diagnose(text).unwrap_or_else(|| {
+                (
+                    format!("the formula does not parse: {e}"),
+                    "write an expression such as \"-A0*x\" or \"rho0*g*(H-y)\" (operators + - * \
+                     / ^, functions sin cos exp sqrt …)"
+                        .to_string(),
+                )
+            });
+            err(problem, fix)
         })?;
         let mut slots = Vec::with_capacity(expr.var_names().len());
         for name in expr.var_names() {
@@ -161,6 +164,52 @@ impl Formula {
     }
 }
 
+/// The functions a formula may call: exmex's unary operators written as names.
+fn functions() -> Vec<&'static str> {
+    let mut f: Vec<&'static str> = FloatOpsFactory::<f64>::make()
+        .iter()
+        .filter(|o| o.has_unary() && o.repr().chars().all(|c| c.is_ascii_alphanumeric()))
+        .map(|o| o.repr())
+        .collect();
+    f.sort_unstable();
+    f.dedup();
+    f
+}
+
+/// A plain-words reading of a formula exmex refused, for the mistakes its own messages
+/// describe in parser terms: an unknown function (`foo(x)`) and a function given several
+/// arguments (`sin(x, y)`). `None` when neither is the case.
+fn diagnose(text: &str) -> Option<(String, String)> {
+    let known = functions();
+    let list = known.join(", ");
+    let chars: Vec<char> = text.chars().collect();
+    let mut k = 0;
+    while k < chars.len() {
+        if chars[k].is_ascii_alphabetic() || chars[k] == '_' {
+            let start = k;
+            while k < chars.len() && (chars[k].is_ascii_alphanumeric() || chars[k] == '_') {
+                k += 1;
+            }
+            let name: String = chars[start..k].iter().collect();
+            let next = chars[k..].iter().find(|c| !c.is_whitespace());
+            if next == Some(&'(') && !known.contains(&name.as_str()) {
+                return Some((
+                    format!("unknown function `{name}`"),
+                    format!("use one of the functions {list}"),
+                ));
+            }
+        } else {
+            k += 1;
+        }
+    }
+    text.contains(',').then(|| {
+        (
+            "a formula has no commas: every function takes one argument".to_string(),
+            format!("write the function of one argument, e.g. sin(x) (functions: {list})"),
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -206,6 +255,34 @@ mod tests {
                 f.eval(x, 0.0)
             );
         }
+    }
+
+    /// Unknown functions and several arguments are said in plain words (issue 16: exmex's
+    /// "wlog a number/variable cannot be on the right of a closing parenthesis").
+    #[test]
+    fn function_mistakes_are_named() {
+        let msg = |text: &str| {
+            Formula::parse("t", "f", text, &known(), true)
+                .unwrap_err()
+                .to_string()
+        };
+        let m = msg("foo(x)");
+        assert!(
+            m.contains("unknown function `foo`") && m.contains("sin, sinh"),
+            "{m}"
+        );
+        let m = msg("2*bar (x+1)");
+        assert!(m.contains("unknown function `bar`"), "{m}");
+        let m = msg("sin(x, y)");
+        assert!(m.contains("no commas") && m.contains("sin(x)"), "{m}");
+        // Other mistakes keep exmex's wording.
+        let m = msg("2*(x");
+        assert!(
+            m.contains("does not parse") && m.contains("parentheses"),
+            "{m}"
+        );
+        // Known functions still parse.
+        assert!(Formula::parse("t", "f", "sqrt(x) + cos (y) + log10(A0)", &known(), true).is_ok());
     }
 
     #[test]
