@@ -851,6 +851,20 @@ impl Case {
                     "give (x, y) in m",
                 ));
             }
+            if let Some((lo, hi)) = self.domain.bounds
+                && !(lo.0 <= p.at.0 && p.at.0 <= hi.0 && lo.1 <= p.at.1 && p.at.1 <= hi.1)
+            {
+                return Err(invalid(
+                    o,
+                    format!("probes[{k}].at"),
+                    format!("{:?}", p.at),
+                    format!(
+                        "the probe lies outside domain.bounds ({lo:?}, {hi:?}): it would read \
+                         no fluid (a column of NaN)"
+                    ),
+                    "move the probe inside the domain or enlarge domain.bounds",
+                ));
+            }
         }
         names.clear();
         for (k, g) in self.gauges.iter().enumerate() {
@@ -872,6 +886,20 @@ impl Case {
                     format!("x: {}, y_range: {:?}", g.x, g.y_range),
                     "x must be finite and y_range an interval (y_min < y_max)",
                     "give e.g. x: 0.5, y_range: (0.0, 1.0)",
+                ));
+            }
+            if let Some((lo, hi)) = self.domain.bounds
+                && !(lo.0 <= g.x && g.x <= hi.0 && a < hi.1 && b > lo.1)
+            {
+                return Err(invalid(
+                    o,
+                    format!("gauges[{k}]"),
+                    format!("x: {}, y_range: {:?}", g.x, g.y_range),
+                    format!(
+                        "the gauge lies outside domain.bounds ({lo:?}, {hi:?}): it would never \
+                         see the free surface"
+                    ),
+                    "move the gauge inside the domain or enlarge domain.bounds",
                 ));
             }
         }

@@ -1017,3 +1017,39 @@ fn an_initial_speed_above_u_max_is_refused() {
     let top = c.derived().unwrap().u_max;
     c.set("numerics.u_max", &format!("Some({top})")).unwrap();
 }
+
+/// Probes and gauges outside `domain.bounds` are refused (issue 16: accepted, a probe column
+/// of NaN).
+#[test]
+fn probes_and_gauges_outside_the_domain_are_refused() {
+    let t = text("dam_break.ron");
+    for (from, to, field) in [
+        ("at: (3.2196, 0.12)", "at: (4.2196, 0.12)", "`probes[0].at`"),
+        (
+            "x: 3.0196, y_range: (0.0, 1.8)",
+            "x: 5.0, y_range: (0.0, 1.8)",
+            "`gauges[0]`",
+        ),
+        (
+            "x: 3.0196, y_range: (0.0, 1.8)",
+            "x: 3.0196, y_range: (2.5, 3.0)",
+            "`gauges[0]`",
+        ),
+    ] {
+        assert!(t.contains(from), "{from}");
+        let e = Case::from_ron_str(&t.replacen(from, to, 1), "t").unwrap_err();
+        let s = e.to_string();
+        assert!(
+            matches!(e, CaseError::Invalid { .. })
+                && s.contains(field)
+                && s.contains("outside domain.bounds")
+                && s.contains("enlarge domain.bounds"),
+            "{to}: {s}"
+        );
+    }
+    // On the boundary is inside.
+    // (The origin places the reference data.)
+    let origin = cases_dir().join("dam_break.ron");
+    let on = t.replacen("at: (3.2196, 0.12)", "at: (3.8, 0.12)", 1);
+    Case::from_ron_str(&on, origin.to_str().unwrap()).unwrap();
+}
