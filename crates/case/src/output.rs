@@ -267,9 +267,26 @@ pub struct FrameWriter {
 }
 
 impl FrameWriter {
-    /// A writer into `dir` (created if missing).
+    /// A writer into `dir` (created if missing). The frames of an earlier run in `dir`
+    /// (`frame_NNNNN.vtu`, the names this writer gives, and `frames.pvd`) are removed, so
+    /// that a re-run leaves no stale frame beside its own collection; other files are kept.
     pub fn create(dir: &Path) -> io::Result<Self> {
         fs::create_dir_all(dir)?;
+        for entry in fs::read_dir(dir)? {
+            let entry = entry?;
+            let name = entry.file_name();
+            let Some(name) = name.to_str() else {
+                continue;
+            };
+            let ours = name == "frames.pvd"
+                || name
+                    .strip_prefix("frame_")
+                    .and_then(|r| r.strip_suffix(".vtu"))
+                    .is_some_and(|n| n.len() >= 5 && n.chars().all(|c| c.is_ascii_digit()));
+            if ours && entry.file_type()?.is_file() {
+                fs::remove_file(entry.path())?;
+            }
+        }
         Ok(Self {
             dir: dir.to_path_buf(),
             frames: Vec::new(),

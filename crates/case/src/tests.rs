@@ -768,6 +768,44 @@ mod writers {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// A re-run into the same folder leaves no stale frame beside its collection (issue 16);
+    /// files that are not the writer's own are kept.
+    #[test]
+    fn a_rerun_removes_the_old_frames_only() {
+        let scene = load("taylor_green.ron").build().unwrap();
+        let dir = tmpdir("rerun");
+        std::fs::create_dir_all(&dir).unwrap();
+        for k in 0..4 {
+            std::fs::write(dir.join(format!("frame_{k:05}.vtu")), "old").unwrap();
+        }
+        for keep in ["notes.txt", "frame_final.vtu", "series.csv"] {
+            std::fs::write(dir.join(keep), "mine").unwrap();
+        }
+        std::fs::write(dir.join("frames.pvd"), "old").unwrap();
+        let mut w = output::FrameWriter::create(&dir).unwrap();
+        w.write(&scene.fluid).unwrap();
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "frame_00000.vtu",
+                "frame_final.vtu",
+                "frames.pvd",
+                "notes.txt",
+                "series.csv"
+            ]
+        );
+        assert_ne!(
+            std::fs::read_to_string(dir.join("frame_00000.vtu")).unwrap(),
+            "old"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn series_reads_back() {
         let dir = tmpdir("csv");
