@@ -322,3 +322,26 @@ fn fickian_shifting_fills_a_void_under_a_face() {
         "{fickian} against {none} without shifting"
     );
 }
+
+/// The summary's momentum drift counts what the walls take (issue 16: for a tank at rest it
+/// read M g t, the weight the floor carries): P(t) − P(0) − M g t + ∫ ΣF_b dt closes to
+/// round-off, while M g t itself is large.
+#[test]
+fn a_tank_at_rest_has_no_momentum_drift() {
+    let mut case = tank_with("");
+    case.set("resolution", "10").unwrap();
+    case.set("end_time", "0.3").unwrap();
+    case.set("output.frames", "None").unwrap();
+    case.set("output.series", "None").unwrap();
+    let scene = case.build().unwrap();
+    let mass: f64 = scene.fluid.particles().m.iter().sum();
+    let mut sim = Simulation::new(scene, false).unwrap();
+    let s = sim.run(false).unwrap();
+    let weight_impulse = mass * 9.81 * 0.3;
+    assert!(weight_impulse > 100.0, "{weight_impulse}");
+    let [px, py] = s.momentum_drift;
+    assert!(
+        px.abs() < 1e-9 * weight_impulse && py.abs() < 1e-9 * weight_impulse,
+        "drift ({px:e}, {py:e}) against M g t = {weight_impulse:e}"
+    );
+}

@@ -97,7 +97,10 @@ pub struct RunSummary {
     pub particle_steps_per_s: f64,
     /// (M(t) − M(0))/M(0).
     pub mass_rel_drift: f64,
-    /// P(t) − P(0) − M g t, per component (kg m/s per m depth): zero without walls.
+    /// P(t) − P(0) − M g t + ∫ Σ_b F_b dt, per component (kg m/s per m depth), with F_b the
+    /// load of the fluid on solid b (its wall-contact impulses included): the fluid's
+    /// momentum balance, zero up to round-off (damping zones take momentum out: it shows
+    /// here).
     pub momentum_drift: [f64; 2],
     /// (L(t) − L(0)) about the origin (kg m²/s per m depth).
     pub angular_momentum_drift: f64,
@@ -153,6 +156,8 @@ pub struct Simulation {
     next_series: u64,
     next_frame: u64,
     last_dt: f64,
+    /// ∫ Σ_b F_b dt over the run so far (N s/m): the momentum the fluid gave the solids.
+    solid_impulse: [f64; 2],
     initial: Diagnostics,
     wall_s: f64,
     /// Times of the last series row, frame, probe row and energy row written (no time is
@@ -407,6 +412,7 @@ impl Simulation {
             next_series: 0,
             next_frame: 0,
             last_dt: 0.0,
+            solid_impulse: [0.0; 2],
             initial,
             wall_s: 0.0,
             last_written: [f64::NAN; 4],
@@ -864,6 +870,11 @@ impl Simulation {
         match out {
             Ok(r) => {
                 self.last_dt = r.dt;
+                for l in self.fluid.solid_loads() {
+                    let f = l.force();
+                    self.solid_impulse[0] += f[0] * r.dt;
+                    self.solid_impulse[1] += f[1] * r.dt;
+                }
                 self.write_due(false)
             }
             Err(StepError::Body(b)) => {
@@ -985,8 +996,8 @@ impl Simulation {
             particle_steps_per_s: d.particles as f64 * steps as f64 / wall_s.max(1e-9),
             mass_rel_drift: (d.mass - d0.mass) / d0.mass,
             momentum_drift: [
-                d.momentum[0] - d0.momentum[0] - d0.mass * g.x * t,
-                d.momentum[1] - d0.momentum[1] - d0.mass * g.y * t,
+                d.momentum[0] - d0.momentum[0] - d0.mass * g.x * t + self.solid_impulse[0],
+                d.momentum[1] - d0.momentum[1] - d0.mass * g.y * t + self.solid_impulse[1],
             ],
             angular_momentum_drift: d.angular_momentum - d0.angular_momentum,
             energy_rel_drift: if scale > 0.0 {
@@ -1042,7 +1053,7 @@ impl std::fmt::Display for RunSummary {
         )?;
         writeln!(
             f,
-            "  momentum drift       ({:.2e}, {:.2e}) kg/s per m (net of gravity; of Σm|u|-scale {:.2e})",
+            "  momentum drift       ({:.2e}, {:.2e}) kg/s per m (net of gravity and the solids' loads; of Σm|u|-scale {:.2e})",
             self.momentum_drift[0],
             self.momentum_drift[1],
             d0.mass * d0.max_speed.max(d.max_speed)
