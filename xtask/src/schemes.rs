@@ -283,6 +283,18 @@ pub fn speed_chart(
 /// Height added above the data of a [`speed_chart`], as a fraction of the log range below.
 const LEGEND_ROOM: f64 = 0.5;
 
+/// The plots of a default case with scheme options: its own ([`SchemeCase::plots_as`]) and
+/// its [`speed_plot`] when scheme options ran beside it.
+pub fn plots_with_speed(
+    case: &dyn SchemeCase,
+    runs: &[Run],
+    dir: &Path,
+) -> anyhow::Result<Vec<Plot>> {
+    let mut plots = case.plots_as(case.id(), runs, dir)?;
+    plots.extend(speed_plot(case, dir)?);
+    Ok(plots)
+}
+
 /// `<id>_speed.png` of the default case `case`: [`SchemeCase::speed_metric`] against wall
 /// time, one curve per scheme, points labelled with N. Drawn only when a scheme option ran
 /// beside the default in this process (the full tier, or `cargo xtask bench`).

@@ -43,12 +43,14 @@ pub fn check_writable(dir: &Path) -> Result<(), CaseError> {
         fix: "choose a writable folder with --set output.dir=PATH".to_string(),
     };
     fs::create_dir_all(dir).map_err(|e| fail("cannot create the folder", e))?;
+    write_probe(dir).map_err(|e| fail("cannot write and remove a file in the folder", e))
+}
+
+/// Writes and removes a probe file in the existing folder `dir`.
+fn write_probe(dir: &Path) -> io::Result<()> {
     let probe = dir.join(format!(".marea-write-probe-{}", std::process::id()));
-    File::create(&probe)
-        .and_then(|mut f| f.write_all(b"probe\n"))
-        .map_err(|e| fail("cannot write a file in the folder", e))?;
-    fs::remove_file(&probe).map_err(|e| fail("cannot remove a file in the folder", e))?;
-    Ok(())
+    File::create(&probe).and_then(|mut f| f.write_all(b"probe\n"))?;
+    fs::remove_file(&probe)
 }
 
 /// As [`check_writable`] without creating anything (for `marea check`): an existing `dir`
@@ -77,16 +79,12 @@ pub fn check_creatable(dir: &Path) -> Result<bool, CaseError> {
         let what = if dir.exists() { dir } else { ancestor };
         return Err(fail(format!("{} is not a folder", what.display())));
     }
-    let probe = ancestor.join(format!(".marea-write-probe-{}", std::process::id()));
-    File::create(&probe)
-        .and_then(|mut f| f.write_all(b"probe\n"))
-        .and_then(|_| fs::remove_file(&probe))
-        .map_err(|e| {
-            fail(format!(
-                "cannot create the folder: {} is not writable: {e}",
-                ancestor.display()
-            ))
-        })?;
+    write_probe(ancestor).map_err(|e| {
+        fail(format!(
+            "cannot create the folder: {} is not writable: {e}",
+            ancestor.display()
+        ))
+    })?;
     Ok(false)
 }
 

@@ -733,9 +733,8 @@ fn run<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool>(
             if ENERGY {
                 pw[o] = r.power;
             }
-            if !g.list.row(i).is_empty() {
-                crate::ghosts::add_particle_load(i, s, mass[i], &r.ghost, g, k, c, centres, acc);
-            }
+            // (Nothing for a particle without ghost neighbours.)
+            crate::ghosts::add_particle_load(i, s, mass[i], &r.ghost, g, k, c, centres, acc);
         }
     };
     let rows = (

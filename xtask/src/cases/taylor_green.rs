@@ -80,9 +80,7 @@ impl ValidationCase for TaylorGreen {
     }
 
     fn plots(&self, runs: &[Run], dir: &Path) -> anyhow::Result<Vec<Plot>> {
-        let mut plots = self.plots_as(self.id(), runs, dir)?;
-        plots.extend(schemes::speed_plot(self, dir)?);
-        Ok(plots)
+        schemes::plots_with_speed(self, runs, dir)
     }
 }
 
