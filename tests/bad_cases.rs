@@ -188,6 +188,18 @@ const EXPECTED: &[Expect] = &[
         field: "`solids[0].shape`",
         fix: "extend it to x ∈ [",
     },
+    Expect {
+        file: "output_frames_too_short",
+        kind: "invalid",
+        field: "`output.frames` = 1e-300",
+        fix: "give an interval ≥ Δt, e.g. Some(0.00002419)",
+    },
+    Expect {
+        file: "output_series_too_short",
+        kind: "invalid",
+        field: "`output.series` = 1e-9",
+        fix: "give an interval ≥ Δt, e.g. Some(0.00002419)",
+    },
 ];
 
 fn corpus() -> PathBuf {

@@ -155,6 +155,49 @@ fn the_end_state_is_written_when_the_end_time_is_not_an_output_time() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// `check`'s step estimate counts the steps the output times cut: with a series interval of
+/// 1.3 Δt every output gap takes two half steps (the runner's rule), and the run takes as many
+/// steps as estimated (to the few that the speed-dependent Δt moves), not ⌈T/Δt⌉.
+#[test]
+fn the_step_estimate_counts_the_steps_that_outputs_cut() {
+    let mut case = Case::load(workspace().join("cases/elliptic_patch.ron")).unwrap();
+    let out = temp_dir("estimate");
+    case.set("resolution", "12").unwrap();
+    case.set("output.frames", "None").unwrap();
+    case.set("output.dir", out.to_str().unwrap()).unwrap();
+    let dt = case.derived().unwrap().dt;
+    let interval = 1.3 * dt;
+    case.set("output.series", &format!("{interval:e}")).unwrap();
+    case.set("end_time", &format!("{:e}", 40.0 * interval))
+        .unwrap();
+    let d = case.derived().unwrap();
+    assert!(d.warnings.is_empty(), "{:?}", d.warnings);
+    assert_eq!(d.steps_estimate, 80, "two steps per output gap");
+    let mut sim = Simulation::new(case.build().unwrap(), true).unwrap();
+    let s = sim.run(false).unwrap();
+    assert!(
+        (s.steps as f64 - 80.0).abs() <= 2.0,
+        "{} steps, {} estimated",
+        s.steps,
+        d.steps_estimate
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// An output interval between Δt/2 and Δt runs, with a warning naming the field, the cost
+/// and the fix; under Δt/2 it is refused (`tests/bad_cases/output_*_too_short.ron`).
+#[test]
+fn an_output_interval_just_under_the_step_warns() {
+    let mut case = Case::load(workspace().join("cases/elliptic_patch.ron")).unwrap();
+    case.set("resolution", "10").unwrap();
+    let d = case.derived().unwrap();
+    assert_eq!(d.warnings.len(), 1, "{:?}", d.warnings);
+    let w = &d.warnings[0];
+    assert!(w.contains("`output.series` = 0.0001"), "{w}");
+    assert!(w.contains("80 steps instead of 67"), "{w}");
+    assert!(w.contains("give an interval ≥ Δt"), "{w}");
+}
+
 #[test]
 fn blow_up_names_particle_step_time_and_keeps_last_good_frame() {
     // The elliptic patch with a velocity 10 × the stated U_max: Mach ≈ 1, the density leaves

@@ -98,6 +98,15 @@ impl PoissonSeries {
 }
 
 /// `v` rounded up to 4 significant digits (for the numbers suggested in fixes).
+/// `v` as written in a case file, in scientific notation outside [1e-4, 1e6).
+fn short(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn round_up(v: f64) -> f64 {
     if !(v > 0.0 && v.is_finite()) {
         return v;
@@ -430,6 +439,30 @@ impl Case {
             .min_by(|&a, &b| limits[a].total_cmp(&limits[b]))
             .unwrap_or(0);
         let dt = limits[k];
+        let streams = self.output_streams();
+        let mut warnings = Vec::new();
+        for &(field, interval) in &streams {
+            if interval < dt {
+                let steps = count_steps(self.end_time, dt, &streams);
+                let unlimited = count_steps(self.end_time, dt, &[]);
+                let problem = format!(
+                    "the output interval {interval:e} s is shorter than the time step \
+                     Δt = {dt:.3e} s ({} limit): every output time cuts a step, {steps} steps \
+                     instead of {unlimited}",
+                    names[k]
+                );
+                let fix = format!(
+                    "give an interval ≥ Δt, e.g. Some({}), or None for no such output",
+                    round_up(dt)
+                );
+                // Under Δt/2 the outputs more than double the run; refused. Between Δt/2 and
+                // Δt the run is longer by less than that; it goes on, with a warning.
+                if interval < 0.5 * dt {
+                    return Err(invalid(&self.origin, field, short(interval), problem, fix));
+                }
+                warnings.push(format!("`{field}` = {}: {problem}; {fix}", short(interval)));
+            }
+        }
         let derived = Derived {
             dx,
             h,
@@ -438,7 +471,8 @@ impl Case {
             dt,
             dt_limit: names[k],
             particles: n,
-            steps_estimate: (self.end_time / dt).ceil() as u64,
+            steps_estimate: count_steps(self.end_time, dt, &streams),
+            warnings,
         };
         Ok(Prepared {
             x: px,
@@ -452,6 +486,90 @@ impl Case {
             lattice_origin,
             probe_references,
         })
+    }
+}
+
+impl Case {
+    /// The output intervals that cut the step (the runner lands a step on each output time),
+    /// with the field that sets each: series, frames, the probe/gauge/solid tables (when the
+    /// case has any; `output.probes` or else `output.series`) and the energy rows
+    /// (`output.energy.interval` or else `output.series`).
+    pub(crate) fn output_streams(&self) -> Vec<(&'static str, f64)> {
+        let o = &self.output;
+        let mut v = Vec::new();
+        if let Some(dt) = o.series {
+            v.push(("output.series", dt));
+        }
+        if let Some(dt) = o.frames {
+            v.push(("output.frames", dt));
+        }
+        let tables = !(self.probes.is_empty() && self.gauges.is_empty() && self.solids.is_empty());
+        if tables {
+            match (o.probes, o.series) {
+                (Some(dt), _) => v.push(("output.probes", dt)),
+                (None, Some(dt)) => v.push(("output.probes (inherits output.series)", dt)),
+                (None, None) => {}
+            }
+        }
+        if let Some(e) = &o.energy {
+            match (e.interval, o.series) {
+                (Some(dt), _) => v.push(("output.energy.interval", dt)),
+                (None, Some(dt)) => v.push(("output.energy.interval (inherits output.series)", dt)),
+                (None, None) => {}
+            }
+        }
+        v
+    }
+}
+
+/// Above this many output times the step count is estimated without listing them.
+const LISTED_OUTPUTS: f64 = 2e6;
+
+/// Number of steps from 0 to `end` (s) at the step `dt` (s) when every multiple of each
+/// interval in `streams` is an output time the runner lands on. Within a gap G between two
+/// such times the runner's rule ([`marea_fluid::Fluid::plan_step`]) takes steps of `dt` while
+/// the rest is ≥ 1.5 dt, then the rest in one step (< dt) or two halves (< 1.5 dt). With more
+/// than 2e6 output times, the count is ⌈end/dt⌉ plus one step per output time (an upper
+/// bound).
+pub(crate) fn count_steps(end: f64, dt: f64, streams: &[(&str, f64)]) -> u64 {
+    let in_gap = |g: f64| -> u64 {
+        let tol = 1e-9 * dt;
+        if g <= tol {
+            0
+        } else if g < dt + tol {
+            1
+        } else {
+            let k = if g >= 1.5 * dt {
+                ((g - 1.5 * dt) / dt).floor() as u64 + 1
+            } else {
+                0
+            };
+            let r = g - k as f64 * dt;
+            k + if r < dt + tol { 1 } else { 2 }
+        }
+    };
+    let outputs: f64 = streams.iter().map(|&(_, d)| (end / d).floor()).sum();
+    if !(outputs <= LISTED_OUTPUTS) {
+        return (end / dt).ceil() as u64 + outputs.min(u64::MAX as f64 / 2.0) as u64;
+    }
+    let mut next: Vec<u64> = vec![1; streams.len()];
+    let mut t = 0.0;
+    let mut steps = 0;
+    loop {
+        let mut tn = end;
+        for (j, &(_, d)) in streams.iter().enumerate() {
+            tn = tn.min(next[j] as f64 * d);
+        }
+        steps += in_gap(tn - t);
+        t = tn;
+        if t >= end * (1.0 - 1e-12) {
+            return steps;
+        }
+        for (j, &(_, d)) in streams.iter().enumerate() {
+            while next[j] as f64 * d <= t * (1.0 + 1e-9) {
+                next[j] += 1;
+            }
+        }
     }
 }
 

@@ -53,8 +53,13 @@ pub struct Derived {
     pub dt_limit: &'static str,
     /// Number of fluid particles.
     pub particles: usize,
-    /// ⌈end_time / dt⌉.
+    /// Steps to `end_time` at the step `dt`, counting the steps the output times cut (the
+    /// runner lands a step on each): ⌈end_time / dt⌉ when no output interval is shorter
+    /// than about 1.5 dt.
     pub steps_estimate: u64,
+    /// Settings that run but cost more than they seem to (an output interval between Δt/2
+    /// and Δt), one sentence each with its fix; `check` and `run` print them.
+    pub warnings: Vec<String>,
 }
 
 /// Output settings of a built scene.

@@ -54,7 +54,10 @@ fn elliptic_patch_derived() {
     assert_eq!(d.u_max, 100.0);
     assert_eq!(d.dt_limit, "acoustic");
     assert!((d.dt - 1.33 * 0.02 / 1100.0).abs() < 1e-15);
-    assert_eq!(d.steps_estimate, (0.008 / d.dt).ceil() as u64);
+    // Series rows every 1e-4 s = 4.14 Δt: three steps of Δt and two halves of the rest per
+    // gap (the runner lands on each output time), 80 gaps.
+    assert_eq!(d.steps_estimate, 80 * 5);
+    assert!(d.warnings.is_empty());
     // Nodes strictly inside the unit circle on the lattice (i + 1/2) Δx.
     let mut count = 0;
     for i in 0..100 {

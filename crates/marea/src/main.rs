@@ -120,6 +120,9 @@ fn real_main() -> Result<()> {
                 "  end time    {} s, about {} steps",
                 c.end_time, d.steps_estimate
             );
+            for w in &d.warnings {
+                println!("  warning: {w}");
+            }
             println!("  output      {}", c.output.dir.display());
             match marea_case::output::check_creatable(&c.output.dir) {
                 Ok(true) => println!("  output folder is writable"),
@@ -167,6 +170,9 @@ fn real_main() -> Result<()> {
                 d.steps_estimate,
                 c.end_time
             );
+            for w in &d.warnings {
+                eprintln!("marea: warning: {w}");
+            }
             eprintln!("marea: writing to {}", c.output.dir.display());
             let scene = c.build()?;
             let mut sim = marea::Simulation::new(scene, true)?;
