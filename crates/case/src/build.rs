@@ -2,6 +2,7 @@
 
 use crate::error::{CaseError, invalid};
 use crate::formula::Formula;
+use crate::memory::MemoryEstimate;
 use crate::schema::{Case, Pressure, Region};
 use crate::{Derived, Output, Scene};
 use marea_fluid::{Fluid, FluidConfig, Integrator, Particles, Periodicity};
@@ -217,11 +218,44 @@ impl Case {
                 "lower resolution.divisions",
             ));
         }
+        let support = self.numerics.kernel.kind().support_over_h() * h;
+        let solids = self.build_solids(support, dx, &known)?;
+        // Memory, before the lattice is filled: the regions' area in Δx² (overlaps counted
+        // twice, an upper bound), at most the lattice's nodes.
+        let area: f64 = self.fluid.iter().map(Region::area).sum();
+        let estimate_for = |particles: f64| {
+            let mut probe = FluidConfig::new(dx, rho0, 1.0);
+            probe.kernel = self.numerics.kernel.kind();
+            probe.h = h;
+            if self.numerics.shifting.is_some() {
+                probe.shifting = Some(marea_fluid::Shifting::fickian(1.0, 0.1));
+            }
+            let reach = (
+                [lo[0] - support, lo[1] - support],
+                [hi[0] + support, hi[1] + support],
+            );
+            let ghosts: f64 = solids
+                .iter()
+                .map(|s| {
+                    let (a, b) = s.solid.bounds();
+                    crate::memory::ghost_bound(([a.x, a.y], [b.x, b.y]), reach, support, dx)
+                })
+                .sum();
+            MemoryEstimate::new(
+                particles,
+                ghosts,
+                probe.bytes_per_particle_estimate(),
+                probe.expected_neighbours(),
+                self.output.frames.is_some(),
+            )
+        };
+        let before = estimate_for((area / (dx * dx)).min(nodes[0] * nodes[1]));
+        if let Some(avail) = crate::memory::available_bytes() {
+            self.check_memory(&before, avail)?;
+        }
         let xs = axis(dx, lo[0], hi[0], per[0]);
         let ys = axis(dx, lo[1], hi[1], per[1]);
         let lattice_origin = [0, 1].map(|d| per[d].map_or(lo[d], |(a, _)| a));
-        let support = self.numerics.kernel.kind().support_over_h() * h;
-        let solids = self.build_solids(support, dx, &known)?;
         let probe_references = self.resolve_probes(&known)?;
         let mut hit = vec![false; self.fluid.len()];
         // Per region: a node kept as fluid, and the first solid that took one of its nodes.
@@ -472,6 +506,7 @@ impl Case {
             dt_limit: names[k],
             particles: n,
             steps_estimate: count_steps(self.end_time, dt, &streams),
+            memory: estimate_for(n as f64),
             warnings,
         };
         Ok(Prepared {
@@ -522,6 +557,46 @@ impl Case {
     }
 }
 
+impl Case {
+    /// Refuses a run whose memory estimate exceeds `available` (B), naming the resolution
+    /// that fits in 90 % of it (the particles scale as divisions²).
+    pub(crate) fn check_memory(
+        &self,
+        est: &MemoryEstimate,
+        available: f64,
+    ) -> Result<(), CaseError> {
+        if est.bytes <= available {
+            return Ok(());
+        }
+        let d = self.resolution.divisions;
+        // At most 90 % of what is available: room for the OS's buffers.
+        let room = (0.9 * available - crate::memory::BASE_BYTES).max(0.0);
+        let scale = (room / (est.bytes - crate::memory::BASE_BYTES)).sqrt();
+        let fits = ((d as f64 * scale).floor() as u32).min(d.saturating_sub(1));
+        let text = crate::memory::bytes_text;
+        Err(invalid(
+            &self.origin,
+            "resolution.divisions",
+            d,
+            format!(
+                "the run needs about {} ({:.3e} particles × {:.0} B, {:.0} ghosts × {:.0} B, \
+                 neighbour lists included) and this machine has {} available",
+                text(est.bytes),
+                est.particles,
+                est.per_particle,
+                est.ghosts,
+                est.per_ghost,
+                text(available)
+            ),
+            if fits >= 1 {
+                format!("lower resolution.divisions to {fits} or less (--set resolution={fits})")
+            } else {
+                "free memory or run on a larger machine".to_string()
+            },
+        ))
+    }
+}
+
 /// Above this many output times the step count is estimated without listing them.
 const LISTED_OUTPUTS: f64 = 2e6;
 
@@ -549,7 +624,7 @@ pub(crate) fn count_steps(end: f64, dt: f64, streams: &[(&str, f64)]) -> u64 {
         }
     };
     let outputs: f64 = streams.iter().map(|&(_, d)| (end / d).floor()).sum();
-    if !(outputs <= LISTED_OUTPUTS) {
+    if outputs > LISTED_OUTPUTS || outputs.is_nan() {
         return (end / dt).ceil() as u64 + outputs.min(u64::MAX as f64 / 2.0) as u64;
     }
     let mut next: Vec<u64> = vec![1; streams.len()];

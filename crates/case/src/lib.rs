@@ -16,6 +16,7 @@ mod build;
 mod check;
 mod error;
 pub mod formula;
+pub mod memory;
 pub mod output;
 mod schema;
 mod set;
@@ -57,6 +58,8 @@ pub struct Derived {
     /// runner lands a step on each): ⌈end_time / dt⌉ when no output interval is shorter
     /// than about 1.5 dt.
     pub steps_estimate: u64,
+    /// Memory the run will need (the estimate of [`memory::MemoryEstimate`]).
+    pub memory: memory::MemoryEstimate,
     /// Settings that run but cost more than they seem to (an output interval between Δt/2
     /// and Δt), one sentence each with its fix; `check` and `run` print them.
     pub warnings: Vec<String>,

@@ -758,6 +758,25 @@ impl Region {
         }
     }
 
+    /// Area (m²): π r², the rectangle's, the polygon's by the shoelace formula (absolute;
+    /// a self-intersecting polygon is refused before this is used).
+    pub fn area(&self) -> f64 {
+        match self {
+            Region::Circle { radius, .. } => crate::memory::circle_area(*radius),
+            Region::Rectangle { min, max } => (max.0 - min.0) * (max.1 - min.1),
+            Region::Polygon { vertices } => {
+                let n = vertices.len();
+                let twice: f64 = (0..n)
+                    .map(|k| {
+                        let (a, b) = (vertices[k], vertices[(k + 1) % n]);
+                        a.0 * b.1 - b.0 * a.1
+                    })
+                    .sum();
+                0.5 * twice.abs()
+            }
+        }
+    }
+
     /// True when `(x, y)` is a lattice node of this region: strictly inside for circles and
     /// polygons, `x ∈ [min, max)`, `y ∈ [min, max)` for rectangles.
     pub fn contains(&self, x: f64, y: f64) -> bool {

@@ -1094,3 +1094,42 @@ fn probes_and_gauges_outside_the_domain_are_refused() {
     let on = t.replacen("at: (3.2196, 0.12)", "at: (3.8, 0.12)", 1);
     Case::from_ron_str(&on, origin.to_str().unwrap()).unwrap();
 }
+
+/// A case that needs more memory than is available is refused naming the memory and a
+/// resolution; that resolution's own estimate fits in 90 % of what is available, and is not
+/// far below it.
+#[test]
+fn a_case_larger_than_the_memory_is_refused_with_a_resolution_that_fits() {
+    let mut c = load("elliptic_patch.ron");
+    c.set("resolution", "400").unwrap();
+    let need = c.derived().unwrap().memory;
+    assert!(
+        need.particles > 4e5 && need.bytes > need.particles * 400.0,
+        "{need:?}"
+    );
+    let avail = need.bytes / 3.0;
+    let e = c
+        .check_memory(&need, avail)
+        .expect_err("needs 3× what is available");
+    let msg = e.to_string();
+    assert!(msg.contains("`resolution.divisions` = 400"), "{msg}");
+    assert!(msg.contains("the run needs about"), "{msg}");
+    let fits: u32 = msg
+        .rsplit("--set resolution=")
+        .next()
+        .and_then(|t| t.trim_end_matches(')').parse().ok())
+        .unwrap_or_else(|| panic!("no resolution in: {msg}"));
+    c.set("resolution", &fits.to_string()).unwrap();
+    let m = c.derived().unwrap().memory;
+    assert!(
+        m.bytes <= 0.9 * avail,
+        "{fits}: {} B > 0.9 × {avail} B",
+        m.bytes
+    );
+    assert!(
+        m.bytes >= 0.75 * avail,
+        "{fits}: {} B, far below {avail} B",
+        m.bytes
+    );
+    assert!(c.check_memory(&m, avail).is_ok());
+}

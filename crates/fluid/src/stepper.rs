@@ -236,6 +236,39 @@ fn check_param(
     }
 }
 
+/// Bytes per particle of the state and scratch arrays, the neighbour list excluded.
+/// Particles: 7 f64 + 1 u32; stage record: 8 f64; accumulator: 6 f64 (also the permutation
+/// and shift scratch); rates: 4 f64 (also the gradient scratch); id permutation buffer: u32;
+/// grid: 3 u32; the list skin: f32; with shifting, its moments (one `ShiftMoments` each).
+fn fixed_bytes_per_particle(shifting: bool) -> usize {
+    let f64s = 7 + 8 + 6 + 4;
+    let u32s = 1 + 1 + 3 + 1;
+    let shift = if shifting {
+        std::mem::size_of::<crate::shifting::ShiftMoments>()
+    } else {
+        0
+    };
+    f64s * 8 + u32s * 4 + shift
+}
+
+impl FluidConfig {
+    /// Neighbour-list entries expected per fluid particle in the bulk: the lattice nodes
+    /// within the kernel support, π (κh/Δx)² (the skin adds about as many as the lattice's
+    /// discreteness removes: 49.7 listed for 50.0 at h/Δx = 1.33, Gaussian, κ = 3).
+    pub fn expected_neighbours(&self) -> f64 {
+        let r = self.kernel.support_over_h() * self.h / self.dx;
+        std::f64::consts::PI * r * r
+    }
+
+    /// Bytes per fluid particle that a [`Fluid`] of this configuration holds once stepping
+    /// (the same count as [`Fluid::bytes_per_particle`], with [`Self::expected_neighbours`]
+    /// list entries of 4 B), for a memory estimate before the particles exist.
+    pub fn bytes_per_particle_estimate(&self) -> f64 {
+        fixed_bytes_per_particle(self.shifting.is_some()) as f64
+            + 4.0 * (self.expected_neighbours() + 1.0)
+    }
+}
+
 impl Fluid {
     /// A fluid from its parameters and initial particles. Periodic coordinates are wrapped
     /// into their interval.
@@ -1248,19 +1281,8 @@ impl Fluid {
     /// Bytes of particle state, scratch memory and neighbour list held per particle (the
     /// grid's per-cell arrays excluded).
     pub fn bytes_per_particle(&self) -> f64 {
-        // Particles: 7 f64 + 1 u32; stage record: 8 f64; accumulator: 6 f64 (also the
-        // permutation and shift scratch); rates: 4 f64 (also the gradient scratch); id
-        // permutation buffer: u32; grid: 3 u32; the list skin: f32; the Verlet list (entries
-        // in use); with shifting, its moments (one `ShiftMoments` each).
-        let f64s = 7 + 8 + 6 + 4;
-        let u32s = 1 + 1 + 3 + 1;
         let n = self.p.len().max(1) as f64;
-        let shift = if self.cfg.shifting.is_some() {
-            std::mem::size_of::<crate::shifting::ShiftMoments>()
-        } else {
-            0
-        };
-        (f64s * 8 + u32s * 4 + shift) as f64
+        fixed_bytes_per_particle(self.cfg.shifting.is_some()) as f64
             + 4.0 * (self.list.pairs() + self.p.len() + 1) as f64 / n
     }
 
@@ -1413,6 +1435,24 @@ mod tests {
             };
         }
         Fluid::new(cfg, p).unwrap()
+    }
+
+    /// The memory estimate made before the particles exist agrees with the count of the
+    /// stepping fluid (its listed pairs) within 10 %, for both kernels.
+    #[test]
+    fn the_memory_estimate_matches_the_stepping_fluid() {
+        use marea_kernels::KernelKind;
+        for (kind, h_over_dx) in [(KernelKind::Gaussian, 1.33), (KernelKind::WendlandC2, 1.5)] {
+            let mut f = lattice(40, true);
+            f.cfg.kernel = kind;
+            f.cfg.h = h_over_dx * f.cfg.dx;
+            f.step(f64::INFINITY).unwrap();
+            let (est, got) = (f.cfg.bytes_per_particle_estimate(), f.bytes_per_particle());
+            assert!(
+                (est / got - 1.0).abs() < 0.1,
+                "{kind:?}: estimate {est} B, stepping {got} B per particle"
+            );
+        }
     }
 
     /// Fixed ghosts on a lattice in the L-shaped band x < 0 or y < 0 (three particle spacings

@@ -95,6 +95,8 @@ pub struct RunSummary {
     pub particles: usize,
     /// Particles × steps / wall time.
     pub particle_steps_per_s: f64,
+    /// Peak resident memory of the process so far (B; `VmHWM`), where the OS reports it.
+    pub peak_memory: Option<f64>,
     /// (M(t) − M(0))/M(0).
     pub mass_rel_drift: f64,
     /// P(t) − P(0) − M g t + ∫ Σ_b F_b dt, per component (kg m/s per m depth), with F_b the
@@ -994,6 +996,7 @@ impl Simulation {
             steps,
             particles: d.particles,
             particle_steps_per_s: d.particles as f64 * steps as f64 / wall_s.max(1e-9),
+            peak_memory: marea_case::memory::peak_resident_bytes(),
             mass_rel_drift: (d.mass - d0.mass) / d0.mass,
             momentum_drift: [
                 d.momentum[0] - d0.momentum[0] - d0.mass * g.x * t + self.solid_impulse[0],
@@ -1046,6 +1049,13 @@ impl std::fmt::Display for RunSummary {
             "  wall time            {:.3} s for {} steps of {} particles ({:.3e} particle-steps/s)",
             self.wall_s, self.steps, self.particles, self.particle_steps_per_s
         )?;
+        if let Some(b) = self.peak_memory {
+            writeln!(
+                f,
+                "  peak memory          {}",
+                marea_case::memory::bytes_text(b)
+            )?;
+        }
         writeln!(
             f,
             "  mass                 {:.6e} kg/m, relative drift {:.2e}",

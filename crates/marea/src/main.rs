@@ -107,6 +107,18 @@ fn real_main() -> Result<()> {
                 marea_fluid::simd::Isa::detect().name()
             );
             println!("  particles   {}", d.particles);
+            let m = &d.memory;
+            println!(
+                "  memory      about {} ({} particles × {:.0} B, {:.0} ghosts × {:.0} B){}",
+                marea_case::memory::bytes_text(m.bytes),
+                d.particles,
+                m.per_particle,
+                m.ghosts,
+                m.per_ghost,
+                marea_case::memory::available_bytes()
+                    .map(|a| format!("; {} available", marea_case::memory::bytes_text(a)))
+                    .unwrap_or_default()
+            );
             if !c.solids.is_empty() {
                 let list: Vec<String> = (0..c.solids.len())
                     .map(|k| format!("{} ({:?})", c.solids[k].name, c.solid_divergence(k)))
@@ -147,6 +159,12 @@ fn real_main() -> Result<()> {
                     per_step * d.steps_estimate as f64,
                     rate
                 );
+                if let Some(peak) = marea_case::memory::peak_resident_bytes() {
+                    println!(
+                        "  peak memory {} measured over the timed steps (frames not written)",
+                        marea_case::memory::bytes_text(peak)
+                    );
+                }
             }
             Ok(())
         }

@@ -151,3 +151,43 @@ fn check_creates_no_output_folder() {
         dir.display()
     );
 }
+
+/// `check` prints the memory estimate and the peak it measures over its timed steps; on a
+/// scene of 2.8e5 particles they agree within 20 % (the estimate counts the arrays of a
+/// stepping fluid, its neighbour list and the measured slack of `memory::SLACK_BYTES_PER_PARTICLE`).
+#[test]
+fn check_memory_estimate_agrees_with_the_measured_peak() {
+    let o = marea()
+        .args([
+            "check",
+            "cases/elliptic_patch.ron",
+            "--set",
+            "resolution=300",
+            "--set",
+            "output.frames=None",
+        ])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // "  memory      about 157.4 MB (...)" and "  peak memory 147.0 MB measured ..."
+    let mb = |prefix: &str| -> f64 {
+        let line = out
+            .lines()
+            .find(|l| l.trim_start().starts_with(prefix))
+            .unwrap_or_else(|| panic!("no `{prefix}` line in:\n{out}"));
+        let t = line.split(" MB").next().unwrap();
+        t.rsplit(' ').next().unwrap().parse().unwrap()
+    };
+    let (est, peak) = (mb("memory"), mb("peak memory"));
+    if cfg!(target_os = "linux") {
+        assert!(
+            (est / peak - 1.0).abs() < 0.2,
+            "estimate {est} MB, peak {peak} MB"
+        );
+    }
+}
