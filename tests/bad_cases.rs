@@ -200,6 +200,12 @@ const EXPECTED: &[Expect] = &[
         field: "`output.series` = 1e-9",
         fix: "give an interval ≥ Δt, e.g. Some(0.00002419)",
     },
+    Expect {
+        file: "pressure_absurd",
+        kind: "invalid",
+        field: "`initial.pressure` = max |p0| = 1e300 Pa",
+        fix: "check the pressure's units (Pa",
+    },
 ];
 
 fn corpus() -> PathBuf {

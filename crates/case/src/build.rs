@@ -473,6 +473,56 @@ impl Case {
             .min_by(|&a, &b| limits[a].total_cmp(&limits[b]))
             .unwrap_or(0);
         let dt = limits[k];
+        if self.end_time / dt > MAX_STEPS {
+            let steps = format!("{:.1e} steps", self.end_time / dt);
+            let (field, value, problem, fix) = match k {
+                0 if self.numerics.c0.is_some() => (
+                    "numerics.c0",
+                    format!("Some({c0})"),
+                    format!("the stated sound speed gives Δt = {dt:.3e} s: {steps} to end_time"),
+                    "state a c0 of about 10 U_max (SPEC §1), or None to derive it".to_string(),
+                ),
+                0 if (p_max / rho0).sqrt() > u_max => (
+                    "initial.pressure",
+                    format!("max |p0| = {} Pa", short(p_max)),
+                    format!(
+                        "the initial pressure sets c0 = 10 √(max |p0|/ρ0) = {c0:.3e} m/s (SPEC \
+                         §1), so Δt = {dt:.3e} s: {steps} to end_time"
+                    ),
+                    "check the pressure's units (Pa: water 10 m deep is at about 1e5 Pa), or \
+                     state numerics.c0"
+                        .to_string(),
+                ),
+                0 => (
+                    "numerics.u_max",
+                    format!("{u_max:e} m/s"),
+                    format!(
+                        "U_max sets c0 = 10 U_max = {c0:.3e} m/s, so Δt = {dt:.3e} s: {steps} \
+                         to end_time"
+                    ),
+                    "check U_max (m/s), or state numerics.u_max".to_string(),
+                ),
+                1 => (
+                    "physics.nu",
+                    format!("{:e} m²/s", self.physics.nu),
+                    format!("the viscous limit 0.125 h²/ν gives Δt = {dt:.3e} s: {steps}"),
+                    "check ν (m²/s: water 1e-6) or coarsen the resolution".to_string(),
+                ),
+                _ => (
+                    "physics.gravity",
+                    format!("{:?}", self.physics.gravity),
+                    format!("the body-force limit 0.25 √(h/|g|) gives Δt = {dt:.3e} s: {steps}"),
+                    "check the gravity (m/s², e.g. (0.0, -9.81))".to_string(),
+                ),
+            };
+            return Err(invalid(
+                o,
+                field,
+                value,
+                format!("{problem}, more than the {MAX_STEPS:.0e} marea accepts"),
+                fix,
+            ));
+        }
         let streams = self.output_streams();
         let mut warnings = Vec::new();
         for &(field, interval) in &streams {
@@ -597,6 +647,11 @@ impl Case {
     }
 }
 
+/// A case whose time step would need more steps than this to reach its end time is refused:
+/// at 1e6 particle-steps/s, 1e10 steps of a single particle take three hours, and such a
+/// step comes from a value in the wrong units (a pressure of 1e300 Pa gives 2e148 steps).
+const MAX_STEPS: f64 = 1e10;
+
 /// Above this many output times the step count is estimated without listing them.
 const LISTED_OUTPUTS: f64 = 2e6;
 
@@ -607,42 +662,43 @@ const LISTED_OUTPUTS: f64 = 2e6;
 /// than 2e6 output times, the count is ⌈end/dt⌉ plus one step per output time (an upper
 /// bound).
 pub(crate) fn count_steps(end: f64, dt: f64, streams: &[(&str, f64)]) -> u64 {
-    let in_gap = |g: f64| -> u64 {
+    // Counted in f64 (a non-physical case can ask for more than u64 holds; `as` saturates).
+    let in_gap = |g: f64| -> f64 {
         let tol = 1e-9 * dt;
         if g <= tol {
-            0
+            0.0
         } else if g < dt + tol {
-            1
+            1.0
         } else {
             let k = if g >= 1.5 * dt {
-                ((g - 1.5 * dt) / dt).floor() as u64 + 1
+                ((g - 1.5 * dt) / dt).floor() + 1.0
             } else {
-                0
+                0.0
             };
-            let r = g - k as f64 * dt;
-            k + if r < dt + tol { 1 } else { 2 }
+            let r = g - k * dt;
+            k + if r < dt + tol { 1.0 } else { 2.0 }
         }
     };
     let outputs: f64 = streams.iter().map(|&(_, d)| (end / d).floor()).sum();
     if outputs > LISTED_OUTPUTS || outputs.is_nan() {
-        return (end / dt).ceil() as u64 + outputs.min(u64::MAX as f64 / 2.0) as u64;
+        return ((end / dt).ceil() + outputs) as u64;
     }
-    let mut next: Vec<u64> = vec![1; streams.len()];
+    let mut next: Vec<f64> = vec![1.0; streams.len()];
     let mut t = 0.0;
-    let mut steps = 0;
+    let mut steps = 0.0;
     loop {
         let mut tn = end;
         for (j, &(_, d)) in streams.iter().enumerate() {
-            tn = tn.min(next[j] as f64 * d);
+            tn = tn.min(next[j] * d);
         }
         steps += in_gap(tn - t);
         t = tn;
         if t >= end * (1.0 - 1e-12) {
-            return steps;
+            return steps as u64;
         }
         for (j, &(_, d)) in streams.iter().enumerate() {
-            while next[j] as f64 * d <= t * (1.0 + 1e-9) {
-                next[j] += 1;
+            while next[j] * d <= t * (1.0 + 1e-9) {
+                next[j] += 1.0;
             }
         }
     }
