@@ -206,6 +206,12 @@ const EXPECTED: &[Expect] = &[
         field: "`initial.pressure` = max |p0| = 1e300 Pa",
         fix: "check the pressure's units (Pa",
     },
+    Expect {
+        file: "solid_outside_domain",
+        kind: "invalid",
+        field: "`solids[1].shape`",
+        fix: "move the solid into the domain or enlarge domain.bounds",
+    },
 ];
 
 fn corpus() -> PathBuf {

@@ -719,6 +719,24 @@ impl Case {
                 motion = m;
                 driven = Some((Arc::new(b), start));
             }
+            // A solid that does not reach into domain.bounds can never meet the fluid (its
+            // particles leave the domain before they could).
+            if let Some((dlo, dhi)) = self.domain.bounds
+                && (hi.x <= dlo.0 || lo.x >= dhi.0 || hi.y <= dlo.1 || lo.y >= dhi.1)
+            {
+                return Err(invalid(
+                    o,
+                    format!("{field}.shape"),
+                    format!("{shape:?}"),
+                    format!(
+                        "the solid's box ({:?}, {:?}) lies outside domain.bounds ({dlo:?}, \
+                         {dhi:?}): no fluid particle can reach it",
+                        (lo.x, lo.y),
+                        (hi.x, hi.y)
+                    ),
+                    "move the solid into the domain or enlarge domain.bounds",
+                ));
+            }
             // Periodic directions: a solid crossing the interval's ends must extend one
             // support beyond both (see marea_boundary::walls).
             for (axis, per) in [
