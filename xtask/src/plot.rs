@@ -10,6 +10,9 @@ use std::path::Path;
 /// Size of every chart (pixels).
 pub const SIZE: (u32, u32) = (900, 600);
 const FONT: &str = "sans-serif";
+/// Length of the axes' tick marks (pixels): plotters' default draws them as a dot beside
+/// the label, which reads as a decimal point ("1." for 1).
+const TICK_MARK: i32 = 6;
 
 /// Registers the embedded DejaVu Sans as the `sans-serif` font (no system fonts are used).
 /// Call once before drawing.
@@ -336,6 +339,7 @@ where
     let fx = |v: &f64| if c.log_x { log_tick(*v, xd) } else { tick(*v) };
     let fy = |v: &f64| if c.log_y { log_tick(*v, yd) } else { tick(*v) };
     ch.configure_mesh()
+        .set_all_tick_mark_size(TICK_MARK)
         .x_desc(&c.x_label)
         .y_desc(&c.y_label)
         .label_style((FONT, 16))
@@ -450,6 +454,7 @@ pub fn scatter(
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
         ch.configure_mesh()
+            .set_all_tick_mark_size(TICK_MARK)
             .x_desc("x (m)")
             .y_desc("y (m)")
             .label_style((FONT, 16))
@@ -474,6 +479,7 @@ pub fn scatter(
         .build_cartesian_2d(0.0..1.0, v0..v1)
         .map_err(err)?;
     bar.configure_mesh()
+        .set_all_tick_mark_size(TICK_MARK)
         .disable_x_mesh()
         .disable_y_mesh()
         .x_labels(0)
@@ -546,6 +552,52 @@ mod tests {
         let p = dir.join("scatter.png");
         scatter(&p, "particles", "p (Pa)", &s).unwrap();
         assert!(std::fs::metadata(&p).unwrap().len() > 1000);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// The colour bar's ticks are marks of `TICK_MARK` pixels left of the bar, not the 1–2
+    /// pixel dots that read as a decimal point after whole-number labels ("1." for 1): read
+    /// the PNG back and count the rows with a dark horizontal run of ≥ 5 pixels just left of
+    /// the bar.
+    #[test]
+    fn colour_bar_ticks_are_marks_not_dots() {
+        register_fonts().unwrap();
+        let dir = std::env::temp_dir().join(format!("xtask-bar-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let pts: Vec<[f64; 3]> = (0..200)
+            .map(|k| [k as f64 * 0.01, 0.0, -1.6 + 3.0 * k as f64 / 199.0])
+            .collect();
+        let p = dir.join("bar.png");
+        scatter(&p, "bar", "p/(ρ0gH)", &pts).unwrap();
+        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&p).unwrap()));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).unwrap();
+        let (w, h) = (info.width as usize, info.height as usize);
+        let ch = info.color_type.samples();
+        let px = |x: usize, y: usize| {
+            let i = (y * w + x) * ch;
+            [buf[i], buf[i + 1], buf[i + 2]]
+        };
+        let dark = |c: [u8; 3]| c.iter().all(|&v| v < 100);
+        // The bar: the first saturated (coloured) pixel right of the scatter, mid-height.
+        let coloured = |c: [u8; 3]| c.iter().max().unwrap() - c.iter().min().unwrap() > 60;
+        let left = (760..w)
+            .find(|&x| coloured(px(x, h / 2)))
+            .expect("a colour bar");
+        let rows = (0..h)
+            .filter(|&y| {
+                let run = (left - 8..left)
+                    .map(|x| dark(px(x, y)))
+                    .fold((0, 0), |(best, cur), d| {
+                        let cur = if d { cur + 1 } else { 0 };
+                        (best.max(cur), cur)
+                    })
+                    .0;
+                run >= 5
+            })
+            .count();
+        assert!(rows >= 4, "{rows} rows with a tick mark left of the bar at x = {left}");
         std::fs::remove_dir_all(&dir).ok();
     }
 }
