@@ -597,7 +597,10 @@ mod tests {
                 run >= 5
             })
             .count();
-        assert!(rows >= 4, "{rows} rows with a tick mark left of the bar at x = {left}");
+        assert!(
+            rows >= 4,
+            "{rows} rows with a tick mark left of the bar at x = {left}"
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 }
