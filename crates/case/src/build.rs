@@ -776,6 +776,7 @@ impl Prepared {
             constants.entry(k.to_string()).or_insert(v);
         }
         Ok(Scene {
+            case: case.clone(),
             name: case.name.clone(),
             fluid,
             end_time: case.end_time,
@@ -784,6 +785,7 @@ impl Prepared {
                 series: case.output.series,
                 frames: case.output.frames,
                 probes: case.output.probes.or(case.output.series),
+                checkpoint: case.output.checkpoint,
                 energy: case.output.energy.as_ref().map(|e| crate::EnergyOutput {
                     interval: e.interval.or(case.output.series).unwrap_or(f64::NAN),
                     mls: e.mls.then(|| {

@@ -316,6 +316,7 @@ impl Case {
             ("output.series", self.output.series),
             ("output.frames", self.output.frames),
             ("output.probes", self.output.probes),
+            ("output.checkpoint", self.output.checkpoint),
             (
                 "output.energy.interval",
                 self.output.energy.as_ref().and_then(|e| e.interval),

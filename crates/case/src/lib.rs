@@ -78,6 +78,8 @@ pub struct Output {
     pub probes: Option<f64>,
     /// Energy output, when the case asks for it.
     pub energy: Option<EnergyOutput>,
+    /// Interval of the checkpoints (s); `None`: only on an interrupt.
+    pub checkpoint: Option<f64>,
 }
 
 /// Energy output settings, resolved (SPEC §7).
@@ -92,6 +94,8 @@ pub struct EnergyOutput {
 /// A built scene, ready to run.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// The case the scene was built from (a checkpoint stores it).
+    pub case: Case,
     /// Case name.
     pub name: String,
     /// The fluid at t = 0.

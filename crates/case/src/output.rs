@@ -93,6 +93,26 @@ fn num(v: f64) -> String {
     format!("{v:e}")
 }
 
+/// Opens `path` for appending after cutting it to its first `len` bytes (a checkpoint's
+/// length: what a run wrote after its checkpoint is dropped).
+fn reopen(path: &Path, len: u64) -> io::Result<File> {
+    let f = fs::OpenOptions::new().write(true).open(path)?;
+    let have = f.metadata()?.len();
+    if have < len {
+        return Err(io::Error::new(
+            io::ErrorKind::UnexpectedEof,
+            format!(
+                "{} holds {have} bytes, fewer than the {len} of the checkpoint",
+                path.display()
+            ),
+        ));
+    }
+    f.set_len(len)?;
+    let mut f = fs::OpenOptions::new().append(true).open(path)?;
+    f.flush()?;
+    Ok(f)
+}
+
 /// Writer of the CSV time series of the global diagnostics.
 pub struct SeriesWriter {
     w: csv::Writer<File>,
@@ -110,6 +130,13 @@ impl SeriesWriter {
         w.write_record(SERIES_HEADER)?;
         w.flush()?;
         Ok(Self { w })
+    }
+
+    /// Continues the series at `path` after its first `len` bytes (a checkpoint's length).
+    pub fn resume(path: &Path, len: u64) -> io::Result<Self> {
+        Ok(Self {
+            w: csv::Writer::from_writer(reopen(path, len)?),
+        })
     }
 
     /// Appends the row of time `t` (s) and last step `dt` (s) and flushes it to the file.
@@ -155,6 +182,15 @@ impl TableWriter {
         w.flush()?;
         Ok(Self {
             w,
+            columns: header.len(),
+        })
+    }
+
+    /// Continues the table at `path` (whose header is `header`) after its first `len` bytes
+    /// (a checkpoint's length).
+    pub fn resume(path: &Path, header: &[String], len: u64) -> io::Result<Self> {
+        Ok(Self {
+            w: csv::Writer::from_writer(reopen(path, len)?),
             columns: header.len(),
         })
     }
@@ -289,6 +325,37 @@ impl FrameWriter {
             dir: dir.to_path_buf(),
             frames: Vec::new(),
         })
+    }
+
+    /// Continues the collection in `dir` whose first frames are `frames` (`(time, file)`, a
+    /// checkpoint's list): later frames of ours are removed and `frames.pvd` rewritten.
+    pub fn resume(dir: &Path, frames: Vec<(f64, String)>) -> io::Result<Self> {
+        for entry in fs::read_dir(dir)? {
+            let entry = entry?;
+            let name = entry.file_name();
+            let Some(name) = name.to_str() else {
+                continue;
+            };
+            let index = name
+                .strip_prefix("frame_")
+                .and_then(|r| r.strip_suffix(".vtu"))
+                .filter(|n| n.len() >= 5)
+                .and_then(|n| n.parse::<usize>().ok());
+            if index.is_some_and(|k| k >= frames.len()) && entry.file_type()?.is_file() {
+                fs::remove_file(entry.path())?;
+            }
+        }
+        let w = Self {
+            dir: dir.to_path_buf(),
+            frames,
+        };
+        w.write_pvd()?;
+        Ok(w)
+    }
+
+    /// The frames written so far, `(time (s), file name)`.
+    pub fn frames(&self) -> &[(f64, String)] {
+        &self.frames
     }
 
     /// Number of frames written so far.

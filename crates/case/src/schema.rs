@@ -316,6 +316,12 @@ pub struct OutputSpec {
     /// Energy budget output (`energy.csv`, SPEC §7); `None` (default): no energy is computed.
     #[serde(default)]
     pub energy: Option<EnergySpec>,
+    /// Interval of the checkpoints (s, wall-clock independent: simulated time);
+    /// `checkpoint.bin` in the output folder is replaced at the end of the first step past
+    /// each multiple (it does not cut a step, so it changes no result); `None` (default):
+    /// only on an interrupt (SIGINT). `marea resume DIR` continues from it.
+    #[serde(default)]
+    pub checkpoint: Option<f64>,
 }
 
 /// Energy output of a scene (SPEC §7; thesis ch. 5): the closed δ-SPH budget at every row and

@@ -5,7 +5,7 @@ use crate::schema::{Case, Kernel};
 use std::path::PathBuf;
 
 /// The keys [`Case::set`] accepts (`constants.NAME` for any constant name).
-pub const SET_KEYS: [&str; 23] = [
+pub const SET_KEYS: [&str; 25] = [
     "resolution",
     "resolution.divisions",
     "resolution.length",
@@ -28,6 +28,8 @@ pub const SET_KEYS: [&str; 23] = [
     "output.dir",
     "output.series",
     "output.frames",
+    "output.probes",
+    "output.checkpoint",
     "constants.NAME",
 ];
 
@@ -156,6 +158,8 @@ impl Case {
             }
             "output.series" => self.output.series = opt()?,
             "output.frames" => self.output.frames = opt()?,
+            "output.probes" => self.output.probes = opt()?,
+            "output.checkpoint" => self.output.checkpoint = opt()?,
             _ => {
                 if let Some(name) = key.strip_prefix("constants.")
                     && !name.is_empty()
@@ -203,7 +207,8 @@ impl Case {
 fn example(key: &str) -> &'static str {
     match key {
         "resolution" | "resolution.divisions" => "100",
-        "numerics.c0" | "numerics.u_max" | "output.series" | "output.frames" => "None",
+        "numerics.c0" | "numerics.u_max" | "output.series" | "output.frames" | "output.probes"
+        | "output.checkpoint" => "None",
         "numerics.kernel" => "WendlandC2",
         "numerics.wall_contact" => "true",
         "numerics.ghost_divergence" => "Wall",

@@ -166,6 +166,17 @@ impl Budget {
         }
     }
 
+    /// The largest energy exchanged so far (J/m): the normalising scale of the residual, the
+    /// one state a budget carries between rows (for a checkpoint).
+    pub fn exchanged_max(&self) -> f64 {
+        self.exchanged_max
+    }
+
+    /// Sets the state of [`Budget::exchanged_max`] (from a checkpoint).
+    pub fn set_exchanged_max(&mut self, v: f64) {
+        self.exchanged_max = v;
+    }
+
     /// The row of the current state of `fluid` (whose account this budget opened). Errors
     /// only come from the MLS decomposition.
     ///

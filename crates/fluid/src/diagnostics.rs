@@ -5,7 +5,7 @@ use crate::state::Particles;
 
 /// Global quantities of a particle state (per unit depth), summed sequentially so they do not
 /// depend on the thread count.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Diagnostics {
     /// Number of particles.
     pub particles: usize,

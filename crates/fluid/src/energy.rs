@@ -19,7 +19,7 @@
 
 /// Powers of the right-hand side (W/m), at one evaluation or averaged over a step with the
 /// Runge–Kutta weights; or their time integrals (J/m).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Powers {
     /// Fluid–fluid viscous power `P_V = −(ρ0ν/2) Σ_i Σ_j π_ij (u_j − u_i)·∇_iW_ij V_i V_j`
     /// (≤ 0; SPEC §7).
@@ -51,7 +51,7 @@ impl Powers {
 }
 
 /// The energy account of a run since [`crate::Fluid::enable_energy`] (all energies J/m).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergyAccount {
     /// Time the account was opened (s).
     pub start_time: f64,

@@ -4,7 +4,7 @@
 ///
 /// The order of the particles changes every step (they are kept sorted by neighbour cell);
 /// [`Particles::id`] is the stable identity given at construction.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Stable particle identity (index in the order the scene created them).
     pub id: Vec<u32>,

@@ -216,6 +216,29 @@ pub struct Fluid {
     shift_m: Vec<crate::shifting::ShiftMoments>,
 }
 
+/// Everything a [`Fluid`] carries from one step to the next beyond its configuration: the
+/// particles (in their current order), the clock, the neighbour-list skin state and the
+/// energy account. [`Fluid::restore`] of a [`Fluid::snapshot`] into a fluid built from the
+/// same configuration continues bit for bit as the original would have (the scratch arrays
+/// are rebuilt at every step from these).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FluidSnapshot {
+    /// The particles, in the order of the last step.
+    pub particles: Particles,
+    /// Time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Largest acceleration of the last step (m/s²), for the next step's skins.
+    pub a_max: f64,
+    /// Factor on the predicted skins.
+    pub skin_margin: f64,
+    /// Smallest skin after a retried step (m).
+    pub skin_floor: f64,
+    /// The energy account and the powers of the last step, when open.
+    pub energy: Option<(EnergyAccount, Powers)>,
+}
+
 /// The energy account and the RK-weighted powers of the step in progress.
 #[derive(Clone, Debug, Default)]
 struct EnergyState {
@@ -364,6 +387,47 @@ impl Fluid {
             },
             step: Powers::default(),
         }));
+    }
+
+    /// The state that carries over between steps ([`FluidSnapshot`]), for a checkpoint.
+    pub fn snapshot(&self) -> FluidSnapshot {
+        FluidSnapshot {
+            particles: self.p.clone(),
+            time: self.time,
+            steps: self.steps,
+            a_max: self.a_max,
+            skin_margin: self.skin_margin,
+            skin_floor: self.skin_floor,
+            energy: self.energy.as_deref().map(|e| (e.account.clone(), e.step)),
+        }
+    }
+
+    /// Puts the state of `s` into this fluid, which must have been built from the same
+    /// configuration and number of particles (a checkpoint's scene), and have its energy
+    /// account open exactly when `s` has one. The scratch arrays keep their size.
+    pub fn restore(&mut self, s: FluidSnapshot) -> Result<(), FluidError> {
+        if s.particles.len() != self.p.len() || !s.particles.is_consistent() {
+            return Err(FluidError::BadParticles(s.particles.len()));
+        }
+        if s.energy.is_some() != self.energy.is_some() {
+            return Err(FluidError::BadParameter {
+                field: "energy",
+                value: f64::from(u8::from(s.energy.is_some())),
+                fix: "restore into a fluid whose energy account is open exactly when the \
+                      snapshot's is",
+            });
+        }
+        self.p = s.particles;
+        self.time = s.time;
+        self.steps = s.steps;
+        self.a_max = s.a_max;
+        self.skin_margin = s.skin_margin;
+        self.skin_floor = s.skin_floor;
+        if let (Some(e), Some((account, step))) = (self.energy.as_deref_mut(), s.energy) {
+            e.account = account;
+            e.step = step;
+        }
+        Ok(())
     }
 
     /// The energy account, if [`Fluid::enable_energy`] was called.

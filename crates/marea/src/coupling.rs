@@ -105,6 +105,17 @@ impl CoupledBody {
         }
     }
 
+    /// The acceleration of the last stage evaluated `(a_x, a_y, α)`, with which the solid
+    /// is placed at the next step's start (a checkpoint stores it).
+    pub(crate) fn stage_acceleration(&self) -> [f64; 3] {
+        self.stepper.stage_acceleration()
+    }
+
+    /// Restores [`CoupledBody::stage_acceleration`] (from a checkpoint).
+    pub(crate) fn set_stage_acceleration(&mut self, a: [f64; 3]) {
+        self.stepper.set_stage_acceleration(a);
+    }
+
     /// The body's energy balance at time `t` under `gravity`: `(ΔE, W_contact, W_other)` —
     /// ΔE = E_K + E_P + E_elastic now minus at the start, the contacts' work (the penalty
     /// forces' plus the wall contact's energy jumps) and the work of external loads, dampers,
@@ -394,6 +405,14 @@ impl Coupled {
             cb.work.constraint += w.constraint;
         }
         Ok(fluid.end_step(&plan, Some(&mut Solids(self)))?)
+    }
+
+    /// Places every body's solid at the body's current state and last stage acceleration,
+    /// for a state restored from a checkpoint.
+    pub(crate) fn place_bodies(&mut self) {
+        for b in &self.bodies {
+            b.drive(&mut self.walls, &b.state, b.stepper.stage_acceleration());
+        }
     }
 
     /// One right-hand-side evaluation of `fluid` with the ghosts of every solid at its

@@ -13,6 +13,7 @@
 //! println!("{:.3e} particle-steps/s", summary.particle_steps_per_s);
 //! ```
 
+mod checkpoint;
 pub mod coupling;
 mod plot;
 
@@ -24,7 +25,9 @@ use marea_energy::mls::{MlsError, MlsGridConfig};
 use marea_energy::{Budget, BudgetRow};
 use marea_fluid::{Diagnostics, Fluid, FluidError, SolidLoad};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Errors of a run. Fluid failures keep their own message (particle, step, time, fix).
@@ -66,6 +69,16 @@ pub enum RunError {
     /// The MLS decomposition of the energy output failed.
     #[error("energy output (MLS decomposition): {0}")]
     Energy(#[from] MlsError),
+    /// A checkpoint could not be read or does not fit its case.
+    #[error("checkpoint {path}: {problem}; {fix}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+        /// How to fix it.
+        fix: String,
+    },
     /// `advance_to` was asked to go back in time, or to a non-finite time.
     #[error(
         "cannot advance to t = {target} s from t = {now} s: give a finite time not before the current one"
@@ -87,6 +100,8 @@ impl From<CaseError> for RunError {
 /// What a finished run reports.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunSummary {
+    /// Time reached (s): the end time, or where the run was interrupted.
+    pub time: f64,
     /// Wall-clock time of the time loop (s).
     pub wall_s: f64,
     /// Steps taken.
@@ -128,6 +143,9 @@ pub struct RunSummary {
     pub solid_names: Vec<String>,
     /// Each body's name, state at the start and at the end.
     pub bodies: Vec<(String, marea_rigid::BodyState, marea_rigid::BodyState)>,
+    /// When the run was stopped before its end time ([`Simulation::stop_on`]): the
+    /// checkpoint written (empty without outputs).
+    pub interrupted: Option<PathBuf>,
 }
 
 struct Writers {
@@ -138,6 +156,136 @@ struct Writers {
     tables: Vec<(Table, TableWriter, PathBuf)>,
     /// `energy.csv`, when the scene asks for energy output.
     energy: Option<(TableWriter, PathBuf)>,
+}
+
+impl Writers {
+    /// The writers of `output`: new files (headers written, old frames removed), or with
+    /// `resume` the files of the checkpoint's run cut to the lengths it recorded and opened
+    /// for appending.
+    fn open(
+        output: &Output,
+        boundary: Option<&coupling::Coupled>,
+        probes: &[Probe],
+        gauges: &[Gauge],
+        resume: Option<&checkpoint::Checkpoint>,
+    ) -> Result<Self, RunError> {
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| RunError::Io { path, source }
+        };
+        // The length a resumed file is cut to; a file the checkpoint does not list is an
+        // inconsistency (the case changed).
+        let length = |name: &str| -> Result<u64, RunError> {
+            let c = resume.expect("only when resuming");
+            c.file_length(name).ok_or_else(|| RunError::Checkpoint {
+                path: output.dir.join(checkpoint::FILE),
+                problem: format!("it lists no length for {name}, which the case writes"),
+                fix: "resume with the output folder the checkpoint was written in".to_string(),
+            })
+        };
+        let series = match output.series {
+            Some(_) => {
+                let path = output.dir.join("series.csv");
+                let w = match resume {
+                    None => SeriesWriter::create(&path),
+                    Some(_) => SeriesWriter::resume(&path, length("series.csv")?),
+                }
+                .map_err(io(&path))?;
+                Some((w, path))
+            }
+            None => None,
+        };
+        let frames = match output.frames {
+            Some(_) => Some(
+                match resume {
+                    None => FrameWriter::create(&output.dir),
+                    Some(c) => FrameWriter::resume(&output.dir, c.frames.clone()),
+                }
+                .map_err(io(&output.dir))?,
+            ),
+            None => None,
+        };
+        let mut tables = Vec::new();
+        if output.probes.is_some() {
+            let mut want = Vec::new();
+            if let Some(w) = boundary.map(|c| &c.walls) {
+                let mut h = vec!["t".to_string()];
+                for s in w.solids() {
+                    for c in ["fx_p", "fy_p", "fx_v", "fy_v", "torque_p", "torque_v"] {
+                        h.push(format!("{}_{c}", s.name));
+                    }
+                }
+                h.push("inside_walls".to_string());
+                want.push((Table::Loads, "loads.csv", h));
+            }
+            if let Some(c) = boundary.filter(|c| !c.bodies.is_empty()) {
+                let mut h = vec!["t".to_string()];
+                for b in &c.bodies {
+                    for col in BODY_COLUMNS {
+                        h.push(format!("{}_{col}", b.name));
+                    }
+                }
+                want.push((Table::Bodies, "bodies.csv", h));
+            }
+            if !probes.is_empty() {
+                let mut h = vec!["t".to_string()];
+                h.extend(probes.iter().map(|p| p.name.clone()));
+                want.push((Table::Probes, "probes.csv", h));
+            }
+            if !gauges.is_empty() {
+                let mut h = vec!["t".to_string()];
+                h.extend(gauges.iter().map(|g| g.name.clone()));
+                want.push((Table::Gauges, "gauges.csv", h));
+            }
+            for (kind, file, header) in want {
+                let path = output.dir.join(file);
+                let w = match resume {
+                    None => TableWriter::create(&path, &header),
+                    Some(_) => TableWriter::resume(&path, &header, length(file)?),
+                }
+                .map_err(io(&path))?;
+                tables.push((kind, w, path));
+            }
+        }
+        let energy = match &output.energy {
+            Some(e) => {
+                let path = output.dir.join("energy.csv");
+                let names = solid_names(boundary.map(|c| &c.walls));
+                let mut header = BudgetRow::header(&names, e.mls.is_some());
+                if boundary.is_some_and(|c| !c.bodies.is_empty()) {
+                    header.extend(SystemBudget::COLUMNS.iter().map(|c| c.to_string()));
+                }
+                let w = match resume {
+                    None => TableWriter::create(&path, &header),
+                    Some(_) => TableWriter::resume(&path, &header, length("energy.csv")?),
+                }
+                .map_err(io(&path))?;
+                Some((w, path))
+            }
+            None => None,
+        };
+        Ok(Writers {
+            series,
+            frames,
+            tables,
+            energy,
+        })
+    }
+
+    /// Every CSV file written, with its path.
+    fn files(&self) -> Vec<&Path> {
+        let mut v: Vec<&Path> = Vec::new();
+        if let Some((_, p)) = &self.series {
+            v.push(p);
+        }
+        for (_, _, p) in &self.tables {
+            v.push(p);
+        }
+        if let Some((_, p)) = &self.energy {
+            v.push(p);
+        }
+        v
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,6 +329,12 @@ pub struct Simulation {
     residual_max: f64,
     last_system: Option<SystemBudget>,
     system_residual_max: f64,
+    /// The case of the scene (stored in checkpoints).
+    case: marea_case::Case,
+    next_checkpoint: u64,
+    /// Set from outside (SIGINT): the run stops after the step in progress, writing a
+    /// checkpoint, the last state and the summary.
+    stop: Option<Arc<AtomicBool>>,
 }
 
 /// The energy budget of fluid and bodies together (SPEC §7 with §6): the fluid's row plus
@@ -269,6 +423,7 @@ impl Simulation {
     /// (validation runs).
     pub fn new(scene: Scene, outputs: bool) -> Result<Self, RunError> {
         let Scene {
+            case,
             name,
             mut fluid,
             end_time,
@@ -299,91 +454,13 @@ impl Simulation {
         }
         let writers = if outputs {
             check_writable(&output.dir)?;
-            let series = match output.series {
-                Some(_) => {
-                    let path = output.dir.join("series.csv");
-                    let w = SeriesWriter::create(&path).map_err(|source| RunError::Io {
-                        path: path.clone(),
-                        source,
-                    })?;
-                    Some((w, path))
-                }
-                None => None,
-            };
-            let frames = match output.frames {
-                Some(_) => {
-                    Some(
-                        FrameWriter::create(&output.dir).map_err(|source| RunError::Io {
-                            path: output.dir.clone(),
-                            source,
-                        })?,
-                    )
-                }
-                None => None,
-            };
-            let mut tables = Vec::new();
-            if output.probes.is_some() {
-                let mut want = Vec::new();
-                if let Some(w) = boundary.as_ref().map(|c| &c.walls) {
-                    let mut h = vec!["t".to_string()];
-                    for s in w.solids() {
-                        for c in ["fx_p", "fy_p", "fx_v", "fy_v", "torque_p", "torque_v"] {
-                            h.push(format!("{}_{c}", s.name));
-                        }
-                    }
-                    h.push("inside_walls".to_string());
-                    want.push((Table::Loads, "loads.csv", h));
-                }
-                if let Some(c) = boundary.as_ref().filter(|c| !c.bodies.is_empty()) {
-                    let mut h = vec!["t".to_string()];
-                    for b in &c.bodies {
-                        for col in BODY_COLUMNS {
-                            h.push(format!("{}_{col}", b.name));
-                        }
-                    }
-                    want.push((Table::Bodies, "bodies.csv", h));
-                }
-                if !probes.is_empty() {
-                    let mut h = vec!["t".to_string()];
-                    h.extend(probes.iter().map(|p| p.name.clone()));
-                    want.push((Table::Probes, "probes.csv", h));
-                }
-                if !gauges.is_empty() {
-                    let mut h = vec!["t".to_string()];
-                    h.extend(gauges.iter().map(|g| g.name.clone()));
-                    want.push((Table::Gauges, "gauges.csv", h));
-                }
-                for (kind, file, header) in want {
-                    let path = output.dir.join(file);
-                    let w = TableWriter::create(&path, &header).map_err(|source| RunError::Io {
-                        path: path.clone(),
-                        source,
-                    })?;
-                    tables.push((kind, w, path));
-                }
-            }
-            let energy = match &output.energy {
-                Some(e) => {
-                    let path = output.dir.join("energy.csv");
-                    let names = solid_names(boundary.as_ref().map(|c| &c.walls));
-                    let mut header = BudgetRow::header(&names, e.mls.is_some());
-                    if boundary.as_ref().is_some_and(|c| !c.bodies.is_empty()) {
-                        header.extend(SystemBudget::COLUMNS.iter().map(|c| c.to_string()));
-                    }
-                    let w = TableWriter::create(&path, &header).map_err(|source| RunError::Io {
-                        path: path.clone(),
-                        source,
-                    })?;
-                    Some((w, path))
-                }
-                None => None,
-            };
-            Some(Writers {
-                series,
-                frames,
-                tables,
-                energy,
-            })
+            Some(Writers::open(
+                &output,
+                boundary.as_ref(),
+                &probes,
+                &gauges,
+                None,
+            )?)
         } else {
             None
         };
@@ -431,6 +508,9 @@ impl Simulation {
             residual_max: 0.0,
             last_system: None,
             system_residual_max: 0.0,
+            case,
+            next_checkpoint: 1,
+            stop: None,
         };
         sim.write_due(false)?;
         Ok(sim)
@@ -892,6 +972,19 @@ impl Simulation {
         }
     }
 
+    /// One step towards the end time (landing on output times as [`Simulation::run`] does),
+    /// writing the outputs that fall due and the checkpoint when one is due; nothing when
+    /// the end time is reached.
+    pub fn step(&mut self) -> Result<(), RunError> {
+        if self.fluid.time() >= self.end_time * (1.0 - 1e-12) {
+            return Ok(());
+        }
+        let start = Instant::now();
+        self.step_towards(self.end_time)?;
+        self.wall_s += start.elapsed().as_secs_f64();
+        self.checkpoint_if_due()
+    }
+
     /// Steps until time `t` (s) exactly (the last step is capped to land on it), writing the
     /// outputs that fall due on the way.
     pub fn advance_to(&mut self, t: f64) -> Result<(), RunError> {
@@ -931,6 +1024,7 @@ impl Simulation {
         };
         let mut last_line = -1i64;
         let mut last_draw = Instant::now();
+        let mut interrupted = None;
         let result = loop {
             if self.fluid.time() >= end * (1.0 - 1e-12) {
                 break Ok(());
@@ -941,6 +1035,20 @@ impl Simulation {
             }
             self.wall_s += t0.elapsed().as_secs_f64();
             let t = self.fluid.time();
+            if let Err(e) = self.checkpoint_if_due() {
+                break Err(e);
+            }
+            if self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
+                if self.writers.is_some() {
+                    match self.checkpoint() {
+                        Ok(p) => interrupted = Some(p),
+                        Err(e) => break Err(e),
+                    }
+                } else {
+                    interrupted = Some(PathBuf::new());
+                }
+                break Ok(());
+            }
             let frac = (t / end).clamp(0.0, 1.0);
             let el = start.elapsed().as_secs_f64();
             let rate = n * (self.steps() - steps0) as f64 / el.max(1e-9);
@@ -982,7 +1090,35 @@ impl Simulation {
         }
         self.draw_probes()?;
         let wall = start.elapsed().as_secs_f64();
-        Ok(self.summary(wall, self.steps() - steps0))
+        let mut summary = self.summary(wall, self.steps() - steps0);
+        summary.interrupted = interrupted;
+        Ok(summary)
+    }
+
+    /// Stops [`Simulation::run`] after the step in progress once `flag` is set (the binary
+    /// sets it on SIGINT): the run then writes a checkpoint (with outputs on), the state
+    /// reached (series row, frame, tables) and returns its summary, marked interrupted.
+    pub fn stop_on(&mut self, flag: Arc<AtomicBool>) {
+        self.stop = Some(flag);
+    }
+
+    /// Writes a checkpoint when the step just taken reached the next multiple of
+    /// `output.checkpoint` (checkpoints do not cut steps).
+    fn checkpoint_if_due(&mut self) -> Result<(), RunError> {
+        let Some(dt) = self.output.checkpoint else {
+            return Ok(());
+        };
+        if self.writers.is_none() {
+            return Ok(());
+        }
+        let t = self.fluid.time();
+        if t >= (self.next_checkpoint as f64 - OUTPUT_EPS) * dt {
+            while self.next_checkpoint as f64 * dt <= t * (1.0 + OUTPUT_EPS) + OUTPUT_EPS * dt {
+                self.next_checkpoint += 1;
+            }
+            self.checkpoint()?;
+        }
+        Ok(())
     }
 
     fn summary(&self, wall_s: f64, steps: u64) -> RunSummary {
@@ -992,6 +1128,7 @@ impl Simulation {
         let t = self.fluid.time();
         let scale = d0.kinetic + d0.potential.abs() + d0.internal.abs();
         RunSummary {
+            time: t,
             wall_s,
             steps,
             particles: d.particles,
@@ -1029,6 +1166,7 @@ impl Simulation {
                 .iter()
                 .map(|b| (b.name.clone(), b.start, b.state))
                 .collect(),
+            interrupted: None,
         }
     }
 }
@@ -1160,6 +1298,26 @@ impl std::fmt::Display for RunSummary {
                     b.relative_residual(),
                     b.scale,
                     worst
+                )?;
+            }
+        }
+        if let Some(p) = &self.interrupted {
+            if p.as_os_str().is_empty() {
+                write!(
+                    f,
+                    "
+  interrupted          at t = {:.6e} s (no outputs: no checkpoint)",
+                    self.time
+                )?;
+            } else {
+                let dir = p.parent().unwrap_or(Path::new("."));
+                write!(
+                    f,
+                    "
+  interrupted          at t = {:.6e} s; checkpoint {}: continue with `marea resume {}`",
+                    self.time,
+                    p.display(),
+                    dir.display()
                 )?;
             }
         }

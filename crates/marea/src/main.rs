@@ -1,9 +1,12 @@
-//! The `marea` command line: `marea check CASE`, `marea run CASE [--out DIR] [--set key=value]…`.
+//! The `marea` command line: `marea check CASE`, `marea run CASE [--out DIR] [--set key=value]…`,
+//! `marea resume DIR`.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use marea_case::Case;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// marea — δ-SPH solver for viscous liquids with a free surface (2D).
@@ -42,6 +45,43 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Continue a run from the checkpoint in its output folder (written every
+    /// `output.checkpoint` s of simulated time, and on SIGINT); the outputs are those of the
+    /// uninterrupted run, byte for byte.
+    Resume {
+        /// The output folder of the run (holding checkpoint.bin).
+        dir: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+/// Exit status of a run stopped by SIGINT after writing its checkpoint (128 + 2, the shell's
+/// convention for a process ended by signal 2).
+const INTERRUPTED: i32 = 130;
+
+/// Runs `sim` to its end with SIGINT caught: the first ^C finishes the step in progress,
+/// writes the checkpoint, the state reached and the summary, and exits with 130; a second
+/// ^C ends the process at once.
+fn run_to_end(mut sim: marea::Simulation, quiet: bool, dir: &std::path::Path) -> Result<()> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            std::process::exit(INTERRUPTED);
+        }
+        eprintln!("\nmarea: interrupt: finishing the step, then writing a checkpoint (^C again to quit now)");
+    })
+    .context("installing the SIGINT handler")?;
+    sim.stop_on(flag);
+    let summary = sim.run(!quiet)?;
+    println!("{summary}");
+    println!("  outputs              {}", dir.display());
+    if summary.interrupted.is_some() {
+        std::process::exit(INTERRUPTED);
+    }
+    Ok(())
 }
 
 fn load(path: &PathBuf, sets: &[String], out: Option<&PathBuf>) -> Result<Case> {
@@ -193,11 +233,20 @@ fn real_main() -> Result<()> {
             }
             eprintln!("marea: writing to {}", c.output.dir.display());
             let scene = c.build()?;
-            let mut sim = marea::Simulation::new(scene, true)?;
-            let summary = sim.run(!quiet)?;
-            println!("{summary}");
-            println!("  outputs              {}", c.output.dir.display());
-            Ok(())
+            let sim = marea::Simulation::new(scene, true)?;
+            run_to_end(sim, quiet, &c.output.dir)
+        }
+        Command::Resume { dir, quiet } => {
+            let sim = marea::Simulation::resume(&dir)?;
+            eprintln!(
+                "marea: {} — resumed at t = {:.6e} s (step {}) to t = {} s, writing to {}",
+                sim.scene_name(),
+                sim.time(),
+                sim.steps(),
+                sim.end_time(),
+                dir.display()
+            );
+            run_to_end(sim, quiet, &dir)
         }
     }
 }

@@ -191,3 +191,67 @@ fn check_memory_estimate_agrees_with_the_measured_peak() {
         );
     }
 }
+
+/// SIGINT finishes the step, writes a checkpoint, the state reached and the summary, and
+/// exits with 130; `marea resume` continues from it (and is itself interruptible).
+#[cfg(unix)]
+#[test]
+fn sigint_leaves_a_resumable_checkpoint() {
+    use std::process::Stdio;
+    let dir = std::env::temp_dir().join(format!("marea-cli-sigint-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let interrupt = |mut child: std::process::Child| {
+        std::thread::sleep(std::time::Duration::from_secs(3));
+        let ok = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok, "kill -INT failed");
+        let status = child.wait().unwrap();
+        let mut out = String::new();
+        std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut out).unwrap();
+        (status, out)
+    };
+    let child = marea()
+        .args(["run", "cases/body_drop.ron", "--quiet", "--out"])
+        .arg(&dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let (status, out) = interrupt(child);
+    assert_eq!(status.code(), Some(130), "{out}");
+    assert!(
+        out.contains("summary") && out.contains("interrupted"),
+        "{out}"
+    );
+    assert!(out.contains("marea resume"), "{out}");
+    assert!(dir.join("checkpoint.bin").is_file());
+    let t_of = |out: &str| -> f64 {
+        let l = out.lines().find(|l| l.contains("interrupted")).unwrap();
+        l.split("t = ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let t1 = t_of(&out);
+    let child = marea()
+        .args(["resume", "--quiet"])
+        .arg(&dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let (status, out) = interrupt(child);
+    assert_eq!(status.code(), Some(130), "{out}");
+    assert!(
+        t_of(&out) > t1,
+        "the resumed run went on from t = {t1} s:\n{out}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -56,7 +56,7 @@ use nalgebra::{Matrix3, Vector3};
 
 /// Powers acting on a body + its internal masses (W/m); also used for their time integrals over
 /// a step (J/m, [`crate::BodyStepper::work`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Powers {
     /// Of the fluid load on the body: F·v_G + T ω. The power of the body on the fluid is its
     /// opposite (SPEC §5).

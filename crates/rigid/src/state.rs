@@ -16,7 +16,7 @@ use crate::vec2::{add, perp, rotate, scale, sub};
 use nalgebra::{Isometry2, UnitComplex, Vector2};
 
 /// Position, angle and velocities of a body (SI units: m, rad, m/s, rad/s).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BodyState {
     /// r_G: the centre of mass G in the world (m).
     pub position: [f64; 2],

@@ -233,6 +233,13 @@ impl BodyStepper {
         self.acceleration
     }
 
+    /// Sets the acceleration [`BodyStepper::stage_acceleration`] returns until the next
+    /// stage is evaluated: the one state an idle stepper carries into the next step (the
+    /// solid's pose at the step's start is driven with it), restored from a checkpoint.
+    pub fn set_stage_acceleration(&mut self, a: [f64; 3]) {
+        self.acceleration = a;
+    }
+
     /// Everything [`RigidBody::dynamics`] returned at the last stage evaluated (loads,
     /// constraint reaction, powers).
     pub fn stage_dynamics(&self) -> Option<&Dynamics> {

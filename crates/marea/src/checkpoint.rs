@@ -1,0 +1,298 @@
+//! Checkpoints: everything a run carries from one step to the next, written to
+//! `checkpoint.bin` in the output folder, so that [`Simulation::resume`] continues the run
+//! and writes the same bytes as the uninterrupted run would (issue 16, item 2).
+//!
+//! A checkpoint holds the case (as RON), the fluid's [`FluidSnapshot`], each body's state and
+//! accounts, the output schedule and the runner's accumulators, and the length of every
+//! output file at that moment; on resume the files are cut to those lengths (rows a killed
+//! run wrote after its checkpoint are dropped) and appended to. It is serialised with
+//! `postcard` (f64 as their 8 bytes: the state is restored bit for bit) and replaced
+//! atomically (written beside, then renamed), so a crash while writing keeps the previous one.
+
+use crate::{RunError, Simulation};
+use marea_fluid::{Diagnostics, FluidSnapshot};
+use marea_rigid::{BodyState, Powers};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// File name of the checkpoint in the output folder.
+pub const FILE: &str = "checkpoint.bin";
+
+/// Format of the file; a checkpoint of another format or marea version is refused.
+const FORMAT: u32 = 1;
+
+/// One body's state and accounts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct BodySnapshot {
+    pub name: String,
+    pub state: BodyState,
+    pub work: Powers,
+    pub contact_impulse: [f64; 3],
+    pub contact_work: f64,
+    pub max_penetration: f64,
+    pub wall_contact_energy: f64,
+    /// The last stage's acceleration, with which the solid is placed at the next step.
+    pub stage_acceleration: [f64; 3],
+}
+
+/// The runner's schedule and accumulators.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct RunnerSnapshot {
+    pub next_series: u64,
+    pub next_frame: u64,
+    pub next_probe: u64,
+    pub next_energy: u64,
+    pub next_checkpoint: u64,
+    pub last_dt: f64,
+    pub solid_impulse: [f64; 2],
+    pub initial: Diagnostics,
+    pub last_written: [f64; 4],
+    pub inside_max: usize,
+    pub probe_history: Vec<Vec<(f64, f64)>>,
+    pub exchanged_max: Option<f64>,
+    pub residual_max: f64,
+    pub system_residual_max: f64,
+    pub wall_s: f64,
+}
+
+/// The content of `checkpoint.bin`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Checkpoint {
+    format: u32,
+    version: String,
+    /// The case, as RON, and the file it was read from.
+    pub case: String,
+    pub origin: String,
+    pub fluid: FluidSnapshot,
+    pub bodies: Vec<BodySnapshot>,
+    pub runner: RunnerSnapshot,
+    /// Output files (name in the output folder) and their lengths (B).
+    pub files: Vec<(String, u64)>,
+    /// Frames written, `(time, file name)`.
+    pub frames: Vec<(f64, String)>,
+}
+
+impl Checkpoint {
+    /// The recorded length of output file `name`.
+    pub fn file_length(&self, name: &str) -> Option<u64> {
+        self.files.iter().find(|(n, _)| n == name).map(|&(_, l)| l)
+    }
+
+    fn read(path: &Path) -> Result<Self, RunError> {
+        let bad = |problem: String, fix: &str| RunError::Checkpoint {
+            path: path.to_path_buf(),
+            problem,
+            fix: fix.to_string(),
+        };
+        let bytes = std::fs::read(path).map_err(|e| {
+            bad(
+                format!("cannot read it: {e}"),
+                "give the output folder of a run that wrote a checkpoint (output.checkpoint, \
+                 or an interrupted run)",
+            )
+        })?;
+        let c: Checkpoint = postcard::from_bytes(&bytes).map_err(|e| {
+            bad(
+                format!("it is not a marea checkpoint of this version ({e})"),
+                "resume with the marea that wrote it, or start the run again",
+            )
+        })?;
+        if c.format != FORMAT || c.version != env!("CARGO_PKG_VERSION") {
+            return Err(bad(
+                format!(
+                    "written by marea {} (format {}), this is marea {} (format {FORMAT})",
+                    c.version,
+                    c.format,
+                    env!("CARGO_PKG_VERSION")
+                ),
+                "resume with the marea that wrote it, or start the run again",
+            ));
+        }
+        Ok(c)
+    }
+}
+
+impl Simulation {
+    /// Writes `checkpoint.bin` into the output folder (replacing the previous one) and
+    /// returns its path. Needs outputs (a simulation created with `outputs = true`).
+    pub fn checkpoint(&self) -> Result<PathBuf, RunError> {
+        let dir = &self.output.dir;
+        let path = dir.join(FILE);
+        let Some(w) = self.writers.as_ref() else {
+            return Err(RunError::Checkpoint {
+                path,
+                problem: "this simulation writes no outputs".to_string(),
+                fix: "create it with outputs on".to_string(),
+            });
+        };
+        let mut files = Vec::new();
+        for p in w.files() {
+            let len = std::fs::metadata(p)
+                .map_err(|source| RunError::Io {
+                    path: p.to_path_buf(),
+                    source,
+                })?
+                .len();
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            files.push((name, len));
+        }
+        let case = ron::ser::to_string_pretty(&self.case, ron::ser::PrettyConfig::default())
+            .map_err(|e| RunError::Checkpoint {
+                path: path.clone(),
+                problem: format!("the case does not serialise: {e}"),
+                fix: "report this".to_string(),
+            })?;
+        let bodies = self
+            .boundary
+            .as_ref()
+            .map(|c| {
+                c.bodies
+                    .iter()
+                    .map(|b| BodySnapshot {
+                        name: b.name.clone(),
+                        state: b.state,
+                        work: b.work,
+                        contact_impulse: b.contact_impulse,
+                        contact_work: b.contact_work,
+                        max_penetration: b.max_penetration,
+                        wall_contact_energy: b.wall_contact_energy,
+                        stage_acceleration: b.stage_acceleration(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        let c = Checkpoint {
+            format: FORMAT,
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            case,
+            origin: self.case.origin.clone(),
+            fluid: self.fluid.snapshot(),
+            bodies,
+            runner: RunnerSnapshot {
+                next_series: self.next_series,
+                next_frame: self.next_frame,
+                next_probe: self.next_probe,
+                next_energy: self.next_energy,
+                next_checkpoint: self.next_checkpoint,
+                last_dt: self.last_dt,
+                solid_impulse: self.solid_impulse,
+                initial: self.initial,
+                last_written: self.last_written,
+                inside_max: self.inside_max,
+                probe_history: self.probe_history.clone(),
+                exchanged_max: self.budget.as_ref().map(|b| b.exchanged_max()),
+                residual_max: self.residual_max,
+                system_residual_max: self.system_residual_max,
+                wall_s: self.wall_s,
+            },
+            files,
+            frames: w
+                .frames
+                .as_ref()
+                .map(|f| f.frames().to_vec())
+                .unwrap_or_default(),
+        };
+        let bytes = postcard::to_stdvec(&c).map_err(|e| RunError::Checkpoint {
+            path: path.clone(),
+            problem: format!("it does not serialise: {e}"),
+            fix: "report this".to_string(),
+        })?;
+        let tmp = dir.join(format!("{FILE}.tmp"));
+        std::fs::write(&tmp, &bytes)
+            .and_then(|_| std::fs::rename(&tmp, &path))
+            .map_err(|source| RunError::Io {
+                path: path.clone(),
+                source,
+            })?;
+        tracing::debug!(t = self.fluid.time(), path = %path.display(), "checkpoint written");
+        Ok(path)
+    }
+
+    /// Continues the run whose output folder `dir` holds a checkpoint: the case is read
+    /// from the checkpoint and built again (with `dir` as its output folder), the state is
+    /// restored and the output files are cut to their lengths at the checkpoint. The run
+    /// then writes what the uninterrupted run would have, byte for byte.
+    pub fn resume(dir: &Path) -> Result<Simulation, RunError> {
+        let path = dir.join(FILE);
+        let c = Checkpoint::read(&path)?;
+        let mismatch = |problem: String| RunError::Checkpoint {
+            path: path.clone(),
+            problem,
+            fix: "the checkpoint does not fit the case it stores (report this)".to_string(),
+        };
+        let mut case = marea_case::Case::from_ron_str(&c.case, &c.origin)?;
+        case.output.dir = dir.to_path_buf();
+        let scene = case.build()?;
+        let mut sim = Simulation::new(scene, false)?;
+        sim.fluid
+            .restore(c.fluid.clone())
+            .map_err(|e| mismatch(format!("the fluid does not take its state: {e}")))?;
+        if let Some(b) = sim.boundary.as_mut() {
+            if b.bodies.len() != c.bodies.len() {
+                return Err(mismatch(format!(
+                    "{} bodies stored, the scene has {}",
+                    c.bodies.len(),
+                    b.bodies.len()
+                )));
+            }
+            for (cb, s) in b.bodies.iter_mut().zip(&c.bodies) {
+                if cb.name != s.name {
+                    return Err(mismatch(format!(
+                        "body `{}` stored as `{}`",
+                        cb.name, s.name
+                    )));
+                }
+                cb.state = s.state;
+                cb.work = s.work;
+                cb.contact_impulse = s.contact_impulse;
+                cb.contact_work = s.contact_work;
+                cb.max_penetration = s.max_penetration;
+                cb.wall_contact_energy = s.wall_contact_energy;
+                cb.set_stage_acceleration(s.stage_acceleration);
+            }
+            b.place_bodies();
+            // Ghosts at the restored poses (for the loads the summary reads); this sorts
+            // the particles, so the fluid's state is put back after it.
+            b.evaluate(&mut sim.fluid).map_err(|e| RunError::Fluid {
+                error: Box::new(e),
+                written: None,
+            })?;
+            sim.fluid
+                .restore(c.fluid.clone())
+                .map_err(|e| mismatch(format!("the fluid does not take its state: {e}")))?;
+        }
+        let r = &c.runner;
+        if r.probe_history.len() != sim.probe_history.len() {
+            return Err(mismatch("the probes differ".to_string()));
+        }
+        sim.next_series = r.next_series;
+        sim.next_frame = r.next_frame;
+        sim.next_probe = r.next_probe;
+        sim.next_energy = r.next_energy;
+        sim.next_checkpoint = r.next_checkpoint;
+        sim.last_dt = r.last_dt;
+        sim.solid_impulse = r.solid_impulse;
+        sim.initial = r.initial;
+        sim.last_written = r.last_written;
+        sim.inside_max = r.inside_max;
+        sim.probe_history = r.probe_history.clone();
+        if let (Some(b), Some(v)) = (sim.budget.as_mut(), r.exchanged_max) {
+            b.set_exchanged_max(v);
+        }
+        sim.residual_max = r.residual_max;
+        sim.system_residual_max = r.system_residual_max;
+        sim.wall_s = r.wall_s;
+        sim.writers = Some(crate::Writers::open(
+            &sim.output,
+            sim.boundary.as_ref(),
+            &sim.probes,
+            &sim.gauges,
+            Some(&c),
+        )?);
+        tracing::info!(t = sim.fluid.time(), dir = %dir.display(), "resumed from checkpoint");
+        Ok(sim)
+    }
+}
