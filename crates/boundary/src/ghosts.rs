@@ -172,17 +172,23 @@ impl GhostSet {
         }
         let dx = lattice.dx;
         let (lo, hi) = solid.bounds();
+        // In f64 until the node count is known to be sane: a solid of 1e308 m would
+        // overflow an integer index (a fuzzed case found it).
         let range = |lo: f64, hi: f64, o: f64| {
-            let a = ((lo - o) / dx - 0.5).floor() as i64 - 1;
-            let b = ((hi - o) / dx - 0.5).ceil() as i64 + 1;
+            let a = ((lo - o) / dx - 0.5).floor() - 1.0;
+            let b = ((hi - o) / dx - 0.5).ceil() + 1.0;
             (a, b)
         };
-        let (i0, i1) = range(lo.x, hi.x, lattice.origin.x);
-        let (j0, j1) = range(lo.y, hi.y, lattice.origin.y);
-        let nodes = (i1 - i0 + 1) as f64 * (j1 - j0 + 1) as f64;
-        if nodes > MAX_NODES {
+        let (fi0, fi1) = range(lo.x, hi.x, lattice.origin.x);
+        let (fj0, fj1) = range(lo.y, hi.y, lattice.origin.y);
+        let nodes = (fi1 - fi0 + 1.0) * (fj1 - fj0 + 1.0);
+        if nodes.is_nan()
+            || nodes > MAX_NODES
+            || [fi0, fi1, fj0, fj1].iter().any(|v| v.abs() > 1e15)
+        {
             return Err(BoundaryError::TooManyNodes { nodes, dx });
         }
+        let (i0, i1, j0, j1) = (fi0 as i64, fi1 as i64, fj0 as i64, fj1 as i64);
         let tol = 1e-9 * dx;
         let outside = |q: &Point2<f64>| solid.signed_distance(q) > -tol;
         let mut g = GhostSet {

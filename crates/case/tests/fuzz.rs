@@ -106,31 +106,37 @@ fn floor_char(s: &str, mut i: usize) -> usize {
     i
 }
 
+/// Byte spans of the numbers of `text` (digits with sign, point, exponent) outside `//`
+/// comments.
+fn number_spans(text: &str) -> Vec<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut spans = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'/' && b.get(i + 1) == Some(&b'/') {
+            while i < b.len() && b[i] != b'\n' {
+                i += 1;
+            }
+        } else if b[i].is_ascii_digit() {
+            let s = i;
+            while i < b.len()
+                && (b[i].is_ascii_digit() || matches!(b[i], b'.' | b'e' | b'E' | b'-'))
+            {
+                i += 1;
+            }
+            spans.push((s, i));
+        } else {
+            i += 1;
+        }
+    }
+    spans
+}
+
 fn apply(text: &str, e: &Edit) -> String {
     let n = text.len().max(1);
     match e {
         Edit::Number(k, v) => {
-            // Spans of digits (with sign, point, exponent) outside comments.
-            let b = text.as_bytes();
-            let mut spans = Vec::new();
-            let mut i = 0;
-            while i < b.len() {
-                if b[i] == b'/' && b.get(i + 1) == Some(&b'/') {
-                    while i < b.len() && b[i] != b'\n' {
-                        i += 1;
-                    }
-                } else if b[i].is_ascii_digit() {
-                    let s = i;
-                    while i < b.len()
-                        && (b[i].is_ascii_digit() || matches!(b[i], b'.' | b'e' | b'E' | b'-'))
-                    {
-                        i += 1;
-                    }
-                    spans.push((s, i));
-                } else {
-                    i += 1;
-                }
-            }
+            let spans = number_spans(text);
             if spans.is_empty() {
                 return text.to_string();
             }
@@ -186,7 +192,11 @@ fn formula_text() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// Mutated case files load or are refused; none panics or hangs.
     #[test]
@@ -265,4 +275,24 @@ fn deep_nesting_is_an_error_not_a_stack_overflow() {
         );
     })
     .unwrap();
+}
+
+/// Every number of every case file replaced, one at a time, by the largest and by the
+/// smallest magnitudes: loaded and built or refused, never a panic. (Random search found a
+/// solid of 1e308 m overflowing the ghost lattice's integer index in `poiseuille.ron`.)
+#[test]
+fn every_number_of_every_case_at_the_extremes() {
+    for (name, text) in case_texts() {
+        let spans = number_spans(&text).len();
+        for k in 0..spans {
+            for v in ["1e308", "-1e308", "5e-324"] {
+                let i = NUMBERS.iter().position(|&x| x == v).unwrap();
+                let t = apply(&text, &Edit::Number(k, i));
+                bounded(format!("{name}: number {k} = {v}"), move || {
+                    load_and_build(&t, "fuzz.ron")
+                })
+                .unwrap();
+            }
+        }
+    }
 }
