@@ -81,6 +81,7 @@ fn elliptic_patch_writes_csv_and_vtu_that_read_back() {
     case.set("end_time", "0.002").unwrap();
     case.set("output.series", "5e-4").unwrap();
     case.set("output.frames", "1e-3").unwrap();
+    case.set("output.frame_format", "Ascii").unwrap();
     case.set("output.dir", out.to_str().unwrap()).unwrap();
     let scene = case.build().unwrap();
     let n = scene.fluid.particles().len();
@@ -209,6 +210,7 @@ fn blow_up_names_particle_step_time_and_keeps_last_good_frame() {
     let out = temp_dir("blowup");
     for (k, v) in [
         ("resolution", "12"),
+        ("output.frame_format", "Ascii"),
         ("output.frames", "None"),
         ("output.series", "1e-3"),
         ("output.dir", out.to_str().unwrap()),
@@ -306,4 +308,87 @@ fn walls_and_body_runs_are_identical_with_one_and_two_threads() {
         assert_eq!(a.0, b.0);
         assert!(a.1 == b.1, "{} differs between 1 and 2 threads", a.0);
     }
+}
+
+/// The binary frames read back with an independent reader (the `vtkio` crate, which follows
+/// VTK's XML format: appended raw data, UInt64 headers, zlib blocks): the same points and
+/// fields as the particles, exactly in `Binary` (Float64), to Float32 rounding in `Compact`;
+/// the three encodings of one state shrink in that order.
+#[test]
+fn binary_frames_read_back_with_an_independent_reader() {
+    use marea_case::FrameFormat;
+    use vtkio::model::{Attribute, DataSet, Piece};
+    let mut case = Case::load(workspace().join("cases/elliptic_patch.ron")).unwrap();
+    case.set("resolution", "30").unwrap();
+    let scene = case.build().unwrap();
+    let fluid = scene.fluid;
+    let p = fluid.particles();
+    let n = p.len();
+    let dir = temp_dir("binary");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut sizes = Vec::new();
+    for (format, tol) in [
+        (FrameFormat::Ascii, 0.0),
+        (FrameFormat::Binary, 0.0),
+        (FrameFormat::Compact, 1e-6),
+    ] {
+        let path = dir.join(format!("{format:?}.vtu"));
+        marea_case::output::write_frame(&path, p, fluid.config(), 0.125, format).unwrap();
+        sizes.push(std::fs::metadata(&path).unwrap().len());
+        let vtk = vtkio::Vtk::import(&path).unwrap_or_else(|e| panic!("{format:?}: {e:?}"));
+        let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+            panic!("{format:?}: not an unstructured grid");
+        };
+        let Piece::Inline(piece) = &pieces[0] else {
+            panic!("{format:?}: piece not inline");
+        };
+        let close = |a: f64, b: f64| (a - b).abs() <= tol * b.abs().max(1e-30) + 1e-300;
+        let pts: Vec<f64> = piece.points.clone().cast_into().unwrap();
+        assert_eq!(pts.len(), 3 * n, "{format:?}");
+        for i in 0..n {
+            assert!(
+                close(pts[3 * i], p.x[i]) && close(pts[3 * i + 1], p.y[i]),
+                "{format:?} point {i}"
+            );
+            assert_eq!(pts[3 * i + 2], 0.0);
+        }
+        assert_eq!(
+            piece.cells.types.len(),
+            n,
+            "{format:?}: one vertex cell per particle"
+        );
+        let array = |name: &str| -> Vec<f64> {
+            piece
+                .data
+                .point
+                .iter()
+                .find_map(|a| match a {
+                    Attribute::DataArray(d) if d.name == name => d.data.clone().cast_into(),
+                    _ => None,
+                })
+                .unwrap_or_else(|| panic!("{format:?}: no array {name}"))
+        };
+        let rho = array("rho");
+        let pressure = array("p");
+        let vel = array("velocity");
+        let id = array("id");
+        for i in 0..n {
+            assert!(close(rho[i], p.rho[i]), "{format:?} rho {i}");
+            assert!(
+                close(pressure[i], fluid.config().pressure(p.rho[i])),
+                "{format:?} p {i}"
+            );
+            assert!(
+                close(vel[3 * i], p.u[i]) && close(vel[3 * i + 1], p.v[i]),
+                "{format:?} u {i}"
+            );
+            assert_eq!(id[i], p.id[i] as f64);
+        }
+    }
+    println!(
+        "frame sizes for {n} particles: ASCII {} B, Binary {} B, Compact {} B",
+        sizes[0], sizes[1], sizes[2]
+    );
+    assert!(sizes[0] > sizes[1] && sizes[1] > sizes[2], "{sizes:?}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

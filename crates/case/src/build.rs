@@ -786,6 +786,7 @@ impl Prepared {
                 frames: case.output.frames,
                 probes: case.output.probes.or(case.output.series),
                 checkpoint: case.output.checkpoint,
+                frame_format: case.output.frame_format,
                 energy: case.output.energy.as_ref().map(|e| crate::EnergyOutput {
                     interval: e.interval.or(case.output.series).unwrap_or(f64::NAN),
                     mls: e.mls.then(|| {

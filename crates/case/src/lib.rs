@@ -27,10 +27,10 @@ pub use build::poisson_rectangle;
 pub use error::{CaseError, SCHEMA_FIX};
 pub use schema::{
     BodyMotionSpec, BodySpec, Case, DampingZoneSpec, DensityGradientChoice, DofSpec, Domain,
-    EnergySpec, Gauge, GhostDivergence, Initial, IntegratorChoice, InternalMassSpec, Kernel,
-    LoadSpec, LockSpec, MassSpec, MotionSpec, Numerics, OutputSpec, PaddleSpec, Physics, Pressure,
-    Probe, ProbeReference, Region, Resolution, Shape, ShiftingChoice, SolidSpec, SpringSpec, Vec2,
-    WallCondition, polygon_contains,
+    EnergySpec, FrameFormat, Gauge, GhostDivergence, Initial, IntegratorChoice, InternalMassSpec,
+    Kernel, LoadSpec, LockSpec, MassSpec, MotionSpec, Numerics, OutputSpec, PaddleSpec, Physics,
+    Pressure, Probe, ProbeReference, Region, Resolution, Shape, ShiftingChoice, SolidSpec,
+    SpringSpec, Vec2, WallCondition, polygon_contains,
 };
 pub use set::SET_KEYS;
 
@@ -80,6 +80,8 @@ pub struct Output {
     pub energy: Option<EnergyOutput>,
     /// Interval of the checkpoints (s); `None`: only on an interrupt.
     pub checkpoint: Option<f64>,
+    /// Encoding of the VTU frames.
+    pub frame_format: FrameFormat,
 }
 
 /// Energy output settings, resolved (SPEC §7).

@@ -208,6 +208,207 @@ impl TableWriter {
     }
 }
 
+/// One data array of a binary frame: name, VTK type, components, little-endian bytes.
+struct Array {
+    name: &'static str,
+    vtk_type: &'static str,
+    components: usize,
+    bytes: Vec<u8>,
+}
+
+fn f64_bytes(vals: impl Iterator<Item = f64>, single: bool) -> Vec<u8> {
+    let mut b = Vec::new();
+    for v in vals {
+        if single {
+            b.extend_from_slice(&(v as f32).to_le_bytes());
+        } else {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    b
+}
+
+/// The appended block of one array, base64-encoded as VTK's XML writer does: uncompressed,
+/// one encoding of the UInt64 byte count and the data; compressed (zlib), the header
+/// `[blocks, block size, last partial block size (0: none), compressed sizes…]` and the
+/// compressed data encoded apart.
+fn block(data: &[u8], zlib: bool) -> io::Result<String> {
+    use base64::Engine as _;
+    let b64 = base64::engine::general_purpose::STANDARD;
+    if !zlib {
+        let mut raw = Vec::with_capacity(8 + data.len());
+        raw.extend_from_slice(&(data.len() as u64).to_le_bytes());
+        raw.extend_from_slice(data);
+        return Ok(b64.encode(raw));
+    }
+    // One block holding the whole array (the header states the block size; several
+    // independent zlib streams are what VTK writes by default, but readers that inflate the
+    // blocks as one stream, such as `vtkio`, stop after the first).
+    let mut header = Vec::new();
+    let mut packed = Vec::new();
+    if !data.is_empty() {
+        let mut e = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+        e.write_all(data)?;
+        packed = e.finish()?;
+        for v in [1, data.len(), 0, packed.len()] {
+            header.extend_from_slice(&(v as u64).to_le_bytes());
+        }
+    } else {
+        for v in [0u64, 0, 0] {
+            header.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let mut out = b64.encode(header);
+    out.push_str(&b64.encode(packed));
+    Ok(out)
+}
+
+/// Writes `p` as a VTU file at `path` in `format`: points (x, y, 0), VTK_VERTEX cells, point
+/// data `rho` (kg/m³), `p` (= `cfg.pressure(rho)`, Pa), `velocity` (m/s), `e` (J/kg), `id`,
+/// field data `TimeValue` = `time` (s). The binary formats keep the data in one appended
+/// section, compressed with zlib (`vtkZLibDataCompressor`) and base64-encoded
+/// (`encoding="base64"`, `header_type="UInt64"`; raw bytes would be a quarter smaller but are
+/// not XML, and XML readers such as the `vtkio` crate stop at a `<` byte in them): `Binary`
+/// with the Float64 values (the state exactly), `Compact` with Float32 values.
+pub fn write_frame(
+    path: &Path,
+    p: &Particles,
+    cfg: &FluidConfig,
+    time: f64,
+    format: crate::FrameFormat,
+) -> io::Result<()> {
+    let (single, zlib) = match format {
+        crate::FrameFormat::Ascii => return write_vtu(path, p, cfg, time),
+        crate::FrameFormat::Binary => (false, true),
+        crate::FrameFormat::Compact => (true, true),
+    };
+    let n = p.len();
+    let real = if single { "Float32" } else { "Float64" };
+    let vec3 =
+        |a: &[f64], b: &[f64]| f64_bytes(a.iter().zip(b).flat_map(|(&x, &y)| [x, y, 0.0]), single);
+    let field = [Array {
+        name: "TimeValue",
+        vtk_type: "Float64",
+        components: 1,
+        bytes: time.to_le_bytes().to_vec(),
+    }];
+    let point_data = [
+        Array {
+            name: "rho",
+            vtk_type: real,
+            components: 1,
+            bytes: f64_bytes(p.rho.iter().copied(), single),
+        },
+        Array {
+            name: "p",
+            vtk_type: real,
+            components: 1,
+            bytes: f64_bytes(p.rho.iter().map(|&r| cfg.pressure(r)), single),
+        },
+        Array {
+            name: "velocity",
+            vtk_type: real,
+            components: 3,
+            bytes: vec3(&p.u, &p.v),
+        },
+        Array {
+            name: "e",
+            vtk_type: real,
+            components: 1,
+            bytes: f64_bytes(p.e.iter().copied(), single),
+        },
+        Array {
+            name: "id",
+            vtk_type: "UInt32",
+            components: 1,
+            bytes: p.id.iter().flat_map(|i| i.to_le_bytes()).collect(),
+        },
+    ];
+    let points = [Array {
+        name: "Points",
+        vtk_type: real,
+        components: 3,
+        bytes: vec3(&p.x, &p.y),
+    }];
+    let cells = [
+        Array {
+            name: "connectivity",
+            vtk_type: "Int32",
+            components: 1,
+            bytes: (0..n as i32).flat_map(|i| i.to_le_bytes()).collect(),
+        },
+        Array {
+            name: "offsets",
+            vtk_type: "Int32",
+            components: 1,
+            bytes: (1..=n as i32).flat_map(|i| i.to_le_bytes()).collect(),
+        },
+        Array {
+            name: "types",
+            vtk_type: "UInt8",
+            components: 1,
+            bytes: vec![1u8; n],
+        },
+    ];
+    let mut appended = String::new();
+    let mut xml = String::new();
+    let mut section = |xml: &mut String, indent: &str, arrays: &[Array]| -> io::Result<()> {
+        for a in arrays {
+            let comps = if a.components > 1 {
+                format!(" NumberOfComponents=\"{}\"", a.components)
+            } else {
+                String::new()
+            };
+            let tuples = if a.name == "TimeValue" {
+                " NumberOfTuples=\"1\""
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                xml,
+                "{indent}<DataArray type=\"{}\" Name=\"{}\"{comps}{tuples} format=\"appended\" \
+                 offset=\"{}\"/>",
+                a.vtk_type,
+                a.name,
+                appended.len()
+            );
+            appended.push_str(&block(&a.bytes, zlib)?);
+        }
+        Ok(())
+    };
+    let _ = writeln!(xml, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(
+        xml,
+        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
+         header_type=\"UInt64\"{}>",
+        if zlib {
+            " compressor=\"vtkZLibDataCompressor\""
+        } else {
+            ""
+        }
+    );
+    xml.push_str("  <UnstructuredGrid>\n    <FieldData>\n");
+    section(&mut xml, "      ", &field)?;
+    xml.push_str("    </FieldData>\n");
+    let _ = writeln!(
+        xml,
+        "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">"
+    );
+    xml.push_str("      <PointData Scalars=\"rho\" Vectors=\"velocity\">\n");
+    section(&mut xml, "        ", &point_data)?;
+    xml.push_str("      </PointData>\n      <Points>\n");
+    section(&mut xml, "        ", &points)?;
+    xml.push_str("      </Points>\n      <Cells>\n");
+    section(&mut xml, "        ", &cells)?;
+    xml.push_str("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n");
+    xml.push_str("  <AppendedData encoding=\"base64\">\n   _");
+    let mut f = BufWriter::new(File::create(path)?);
+    f.write_all(xml.as_bytes())?;
+    f.write_all(appended.as_bytes())?;
+    f.write_all(b"\n  </AppendedData>\n</VTKFile>\n")?;
+    f.flush()
+}
+
 /// Writes `p` as an ASCII VTU file at `path`: points (x, y, 0), VTK_VERTEX cells, point data
 /// `rho`, `p` (= `cfg.pressure(rho)`), `velocity`, `e`, `id`, field data `TimeValue` = `time`.
 pub fn write_vtu(path: &Path, p: &Particles, cfg: &FluidConfig, time: f64) -> io::Result<()> {
@@ -298,6 +499,7 @@ pub fn write_vtu(path: &Path, p: &Particles, cfg: &FluidConfig, time: f64) -> io
 pub struct FrameWriter {
     dir: PathBuf,
     frames: Vec<(f64, String)>,
+    format: crate::FrameFormat,
 }
 
 impl FrameWriter {
@@ -324,7 +526,14 @@ impl FrameWriter {
         Ok(Self {
             dir: dir.to_path_buf(),
             frames: Vec::new(),
+            format: crate::FrameFormat::default(),
         })
+    }
+
+    /// The same writer, writing frames in `format`.
+    pub fn with_format(mut self, format: crate::FrameFormat) -> Self {
+        self.format = format;
+        self
     }
 
     /// Continues the collection in `dir` whose first frames are `frames` (`(time, file)`, a
@@ -348,6 +557,7 @@ impl FrameWriter {
         let w = Self {
             dir: dir.to_path_buf(),
             frames,
+            format: crate::FrameFormat::default(),
         };
         w.write_pvd()?;
         Ok(w)
@@ -378,7 +588,13 @@ impl FrameWriter {
     pub fn write(&mut self, fluid: &Fluid) -> io::Result<PathBuf> {
         let name = format!("frame_{:05}.vtu", self.frames.len());
         let path = self.dir.join(&name);
-        write_vtu(&path, fluid.particles(), fluid.config(), fluid.time())?;
+        write_frame(
+            &path,
+            fluid.particles(),
+            fluid.config(),
+            fluid.time(),
+            self.format,
+        )?;
         self.frames.push((fluid.time(), name));
         self.write_pvd()?;
         Ok(path)

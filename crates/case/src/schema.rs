@@ -316,12 +316,30 @@ pub struct OutputSpec {
     /// Energy budget output (`energy.csv`, SPEC §7); `None` (default): no energy is computed.
     #[serde(default)]
     pub energy: Option<EnergySpec>,
+    /// Encoding of the VTU frames; default `Compact` (Float32, zlib).
+    #[serde(default)]
+    pub frame_format: FrameFormat,
     /// Interval of the checkpoints (s, wall-clock independent: simulated time);
     /// `checkpoint.bin` in the output folder is replaced at the end of the first step past
     /// each multiple (it does not cut a step, so it changes no result); `None` (default):
     /// only on an interrupt (SIGINT). `marea resume DIR` continues from it.
     #[serde(default)]
     pub checkpoint: Option<f64>,
+}
+
+/// Encoding of the VTU frames (`output.frame_format`). All three are VTK XML unstructured
+/// grids that ParaView and VTK's readers open; sizes per particle measured in the note of
+/// issue 16.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FrameFormat {
+    /// Text, every value with the digits that read back to the same f64 (the largest).
+    Ascii,
+    /// Float64 values, zlib-compressed, base64 in one appended section: the state exactly.
+    Binary,
+    /// Float32 values (7 significant digits, for viewing), zlib-compressed, base64 in one
+    /// appended section: the smallest.
+    #[default]
+    Compact,
 }
 
 /// Energy output of a scene (SPEC §7; thesis ch. 5): the closed δ-SPH budget at every row and

@@ -5,7 +5,7 @@ use crate::schema::{Case, Kernel};
 use std::path::PathBuf;
 
 /// The keys [`Case::set`] accepts (`constants.NAME` for any constant name).
-pub const SET_KEYS: [&str; 25] = [
+pub const SET_KEYS: [&str; 26] = [
     "resolution",
     "resolution.divisions",
     "resolution.length",
@@ -30,6 +30,7 @@ pub const SET_KEYS: [&str; 25] = [
     "output.frames",
     "output.probes",
     "output.checkpoint",
+    "output.frame_format",
     "constants.NAME",
 ];
 
@@ -160,6 +161,14 @@ impl Case {
             "output.frames" => self.output.frames = opt()?,
             "output.probes" => self.output.probes = opt()?,
             "output.checkpoint" => self.output.checkpoint = opt()?,
+            "output.frame_format" => {
+                self.output.frame_format = match value {
+                    "Ascii" => crate::FrameFormat::Ascii,
+                    "Binary" => crate::FrameFormat::Binary,
+                    "Compact" => crate::FrameFormat::Compact,
+                    _ => return Err(bad("a frame format (Ascii, Binary or Compact)")),
+                }
+            }
             _ => {
                 if let Some(name) = key.strip_prefix("constants.")
                     && !name.is_empty()
@@ -210,6 +219,7 @@ fn example(key: &str) -> &'static str {
         "numerics.c0" | "numerics.u_max" | "output.series" | "output.frames" | "output.probes"
         | "output.checkpoint" => "None",
         "numerics.kernel" => "WendlandC2",
+        "output.frame_format" => "Binary",
         "numerics.wall_contact" => "true",
         "numerics.ghost_divergence" => "Wall",
         "numerics.shifting" => "Fickian",

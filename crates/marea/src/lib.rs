@@ -201,7 +201,8 @@ impl Writers {
                     None => FrameWriter::create(&output.dir),
                     Some(c) => FrameWriter::resume(&output.dir, c.frames.clone()),
                 }
-                .map_err(io(&output.dir))?,
+                .map_err(io(&output.dir))?
+                .with_format(output.frame_format),
             ),
             None => None,
         };
@@ -926,7 +927,9 @@ impl Simulation {
                 let fw = match w.frames.as_mut() {
                     Some(fw) => Some(fw),
                     None => {
-                        w.frames = FrameWriter::create(&self.output.dir).ok();
+                        w.frames = FrameWriter::create(&self.output.dir)
+                            .ok()
+                            .map(|f| f.with_format(self.output.frame_format));
                         w.frames.as_mut()
                     }
                 };
