@@ -16,6 +16,7 @@
 mod checkpoint;
 pub mod coupling;
 mod plot;
+pub mod sweep;
 
 use coupling::StepError;
 use marea_boundary::{Sampler, Walls};
@@ -1178,6 +1179,73 @@ fn solid_names(walls: Option<&Walls>) -> Vec<String> {
     walls
         .map(|w| w.solids().iter().map(|s| s.name.clone()).collect())
         .unwrap_or_default()
+}
+
+impl RunSummary {
+    /// The summary's figures as `(name, value)` pairs, units in the names: what
+    /// `summary.json` holds and a sweep's table gathers. Absent figures (no energy output, no
+    /// solids) are left out.
+    pub fn metrics(&self) -> Vec<(String, f64)> {
+        let mut m: Vec<(String, f64)> = vec![
+            ("t_s".into(), self.time),
+            ("wall_s".into(), self.wall_s),
+            ("steps".into(), self.steps as f64),
+            ("particles".into(), self.particles as f64),
+            ("particle_steps_per_s".into(), self.particle_steps_per_s),
+            ("mass_rel_drift".into(), self.mass_rel_drift),
+            ("momentum_drift_x".into(), self.momentum_drift[0]),
+            ("momentum_drift_y".into(), self.momentum_drift[1]),
+            ("angular_momentum_drift".into(), self.angular_momentum_drift),
+            ("energy_rel_drift".into(), self.energy_rel_drift),
+            ("E_K_J_per_m".into(), self.last.kinetic),
+            ("max_speed_m_per_s".into(), self.last.max_speed),
+            ("rho_min".into(), self.last.rho_range[0]),
+            ("rho_max".into(), self.last.rho_range[1]),
+        ];
+        if let Some(b) = self.peak_memory {
+            m.push(("peak_memory_B".into(), b));
+        }
+        if let Some(k) = self.inside_walls_max {
+            m.push(("particles_in_walls_max".into(), k as f64));
+        }
+        if let Some((r, worst)) = &self.energy {
+            m.push(("energy_residual_rel".into(), r.relative_residual()));
+            m.push(("energy_residual_rel_max".into(), *worst));
+            m.push(("W_viscous_J_per_m".into(), r.integrals.viscous));
+            m.push(("W_delta_J_per_m".into(), r.integrals.delta));
+        }
+        if let Some((b, worst)) = &self.system {
+            m.push(("system_residual_rel_max".into(), *worst));
+            m.push(("W_interface_J_per_m".into(), b.interface));
+        }
+        for (name, l) in &self.loads {
+            let f = l.force();
+            m.push((format!("{name}_fx_N_per_m"), f[0]));
+            m.push((format!("{name}_fy_N_per_m"), f[1]));
+        }
+        m.push((
+            "interrupted".into(),
+            f64::from(u8::from(self.interrupted.is_some())),
+        ));
+        m
+    }
+
+    /// Writes [`RunSummary::metrics`] as a JSON object to `path` (`summary.json` of a run).
+    pub fn write_json(&self, path: &Path) -> std::io::Result<()> {
+        let map: serde_json::Map<String, serde_json::Value> = self
+            .metrics()
+            .into_iter()
+            .map(|(k, v)| {
+                let v = serde_json::Number::from_f64(v)
+                    .map(serde_json::Value::Number)
+                    .unwrap_or(serde_json::Value::Null);
+                (k, v)
+            })
+            .collect();
+        let text = serde_json::to_string_pretty(&serde_json::Value::Object(map))
+            .map_err(std::io::Error::other)?;
+        std::fs::write(path, text + "\n")
+    }
 }
 
 impl std::fmt::Display for RunSummary {

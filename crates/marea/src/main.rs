@@ -45,6 +45,27 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a sweep: a base case over a grid of parameter values (see `marea::sweep`), N
+    /// points at a time, each resumable; writes OUT/sweep.csv.
+    Sweep {
+        /// The sweep file (RON).
+        file: PathBuf,
+        /// Points run at once (overrides the file's `parallel`).
+        #[arg(long)]
+        parallel: Option<usize>,
+        /// Run only point K (what a Slurm array task does).
+        #[arg(long, value_name = "K")]
+        point: Option<usize>,
+        /// Only gather the points' summaries into OUT/sweep.csv.
+        #[arg(long)]
+        collect: bool,
+        /// Write the Slurm job-array script OUT/sweep.slurm instead of running.
+        #[arg(long)]
+        slurm: bool,
+        /// Cores per point in the Slurm script.
+        #[arg(long, default_value_t = 2)]
+        cpus: usize,
+    },
     /// Continue a run from the checkpoint in its output folder (written every
     /// `output.checkpoint` s of simulated time, and on SIGINT); the outputs are those of the
     /// uninterrupted run, byte for byte.
@@ -78,6 +99,12 @@ fn run_to_end(mut sim: marea::Simulation, quiet: bool, dir: &std::path::Path) ->
     let summary = sim.run(!quiet)?;
     println!("{summary}");
     println!("  outputs              {}", dir.display());
+    if dir.is_dir() {
+        let path = dir.join("summary.json");
+        summary
+            .write_json(&path)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     if summary.interrupted.is_some() {
         std::process::exit(INTERRUPTED);
     }
@@ -235,6 +262,79 @@ fn real_main() -> Result<()> {
             let scene = c.build()?;
             let sim = marea::Simulation::new(scene, true)?;
             run_to_end(sim, quiet, &c.output.dir)
+        }
+        Command::Sweep {
+            file,
+            parallel,
+            point,
+            collect,
+            slurm,
+            cpus,
+        } => {
+            let mut sw = marea::sweep::Sweep::load(&file)?;
+            if let Some(p) = parallel {
+                anyhow::ensure!(
+                    p > 0,
+                    "--parallel 0: give the number of points to run at once, e.g. 2"
+                );
+                sw.parallel = p;
+            }
+            let exe = std::env::current_exe().context("locating the marea binary")?;
+            if slurm {
+                std::fs::create_dir_all(&sw.out)?;
+                let path = sw.out.join("sweep.slurm");
+                std::fs::write(&path, sw.slurm_script(&exe, cpus))?;
+                println!(
+                    "{} points: submit with `sbatch {}`, then `marea sweep {} --collect`",
+                    sw.points.len(),
+                    path.display(),
+                    file.display()
+                );
+                return Ok(());
+            }
+            if collect {
+                println!("{}", sw.collect()?.display());
+                return Ok(());
+            }
+            if let Some(k) = point {
+                anyhow::ensure!(
+                    k < sw.points.len(),
+                    "--point {k}: the sweep has points 0 to {}",
+                    sw.points.len() - 1
+                );
+                let st = sw.run_point(&exe, k);
+                println!("point {k:03}: {st:?}");
+                anyhow::ensure!(
+                    matches!(st, marea::sweep::Status::Done),
+                    "point {k} did not finish: see {}",
+                    sw.point_dir(k).join("run.log").display()
+                );
+                return Ok(());
+            }
+            eprintln!(
+                "marea sweep: {} — {} points of {}, {} at a time, into {}",
+                sw.name,
+                sw.points.len(),
+                sw.case.display(),
+                sw.parallel,
+                sw.out.display()
+            );
+            let st = sw.run_local(&exe)?;
+            let done = st
+                .iter()
+                .filter(|s| **s == marea::sweep::Status::Done)
+                .count();
+            println!(
+                "{done} of {} points done; table {}",
+                st.len(),
+                sw.out.join("sweep.csv").display()
+            );
+            anyhow::ensure!(
+                done == st.len(),
+                "{} points did not finish (see their run.log)",
+                st.len() - done
+            );
+            Ok(())
         }
         Command::Resume { dir, quiet } => {
             let sim = marea::Simulation::resume(&dir)?;

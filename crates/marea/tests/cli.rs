@@ -255,3 +255,123 @@ fn sigint_leaves_a_resumable_checkpoint() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `marea sweep` runs a 2 × 2 grid locally, two at a time, and writes one table with a row
+/// per point (the values varied and each run's metrics); a second call skips the points
+/// done and runs again only the one whose summary is missing; `--slurm` writes a job array
+/// over the points that bash accepts, and `--point K` runs one point.
+#[test]
+fn a_two_by_two_sweep_runs_locally_and_writes_one_table() {
+    let dir = std::env::temp_dir().join(format!("marea-cli-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/elliptic_patch.ron");
+    let file = dir.join("sweep.ron");
+    std::fs::write(
+        &file,
+        format!(
+            "Sweep(\n name: \"ep\",\n case: {:?},\n out: {:?},\n set: [(\"end_time\", \"0.002\"), (\"output.frames\", \"None\")],\n grid: [(\"resolution\", [\"8\", \"12\"]), (\"numerics.cfl\", [\"0.5\", \"1.0\"])],\n parallel: 2,\n)\n",
+            case.canonicalize().unwrap(),
+            dir.join("out")
+        ),
+    )
+    .unwrap();
+    let run = |extra: &[&str]| {
+        let o = marea()
+            .arg("sweep")
+            .arg(&file)
+            .args(extra)
+            .output()
+            .unwrap();
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(o.status.success(), "{text}");
+        text
+    };
+    run(&[]);
+    let table = |path: &Path| -> Vec<std::collections::HashMap<String, String>> {
+        let mut r = csv::Reader::from_path(path).unwrap();
+        let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        r.records()
+            .map(|rec| {
+                h.iter()
+                    .cloned()
+                    .zip(rec.unwrap().iter().map(String::from))
+                    .collect()
+            })
+            .collect()
+    };
+    let rows = table(&dir.join("out/sweep.csv"));
+    assert_eq!(rows.len(), 4);
+    let want = [("8", "0.5"), ("8", "1.0"), ("12", "0.5"), ("12", "1.0")];
+    for (row, (res, cfl)) in rows.iter().zip(want) {
+        assert_eq!(row["resolution"], res);
+        assert_eq!(row["numerics.cfl"], cfl);
+        assert_eq!(row["status"], "done", "{row:?}");
+        let steps: f64 = row["steps"].parse().unwrap();
+        assert!(steps > 0.0);
+        let particles: f64 = row["particles"].parse().unwrap();
+        assert!(particles > 100.0, "{row:?}");
+    }
+    // The finer lattice has more particles; CFL 0.5 takes more steps.
+    let num = |k: usize, c: &str| -> f64 { rows[k][c].parse().unwrap() };
+    assert!(num(2, "particles") > num(0, "particles"));
+    assert!(num(0, "steps") > num(1, "steps"));
+    // Resumable: only the point without a summary runs again.
+    std::fs::remove_file(dir.join("out/002/summary.json")).unwrap();
+    let log = run(&[]);
+    assert!(dir.join("out/002/summary.json").is_file());
+    assert_eq!(log.matches("done").count(), 5, "{log}"); // 4 points + the closing line
+    // Slurm: a job array over the 4 points, valid bash.
+    run(&["--slurm"]);
+    let script = std::fs::read_to_string(dir.join("out/sweep.slurm")).unwrap();
+    assert!(script.contains("#SBATCH --array=0-3%2"), "{script}");
+    assert!(
+        script.contains("--point \"$SLURM_ARRAY_TASK_ID\""),
+        "{script}"
+    );
+    let ok = Command::new("bash")
+        .arg("-n")
+        .arg(dir.join("out/sweep.slurm"))
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "bash -n rejects:\n{script}");
+    std::fs::remove_file(dir.join("out/001/summary.json")).unwrap();
+    run(&["--point", "1"]);
+    assert!(dir.join("out/001/summary.json").is_file());
+    run(&["--collect"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A sweep whose point makes an invalid case is refused before anything runs, naming the
+/// point and the field.
+#[test]
+fn a_sweep_with_a_bad_point_is_refused_before_running() {
+    let dir = std::env::temp_dir().join(format!("marea-cli-badsweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/elliptic_patch.ron");
+    let file = dir.join("sweep.ron");
+    std::fs::write(
+        &file,
+        format!(
+            "Sweep(name: \"bad\", case: {:?}, out: {:?}, grid: [(\"numerics.cfl\", [\"1.0\", \"5.0\"])])\n",
+            case.canonicalize().unwrap(),
+            dir.join("out")
+        ),
+    )
+    .unwrap();
+    let o = marea().arg("sweep").arg(&file).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("point 1 (numerics.cfl=5.0)") && err.contains("numerics.cfl"),
+        "{err}"
+    );
+    assert!(!dir.join("out").exists(), "nothing may run");
+    let _ = std::fs::remove_dir_all(&dir);
+}
