@@ -96,7 +96,33 @@ fn run_to_end(mut sim: marea::Simulation, quiet: bool, dir: &std::path::Path) ->
     })
     .context("installing the SIGINT handler")?;
     sim.stop_on(flag);
-    let summary = sim.run(!quiet)?;
+    let summary = if !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let bar = indicatif::ProgressBar::new(1000);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40.cyan/blue} {percent:>3}% {msg} ETA {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        let mut last_draw = Instant::now();
+        let out = sim.run_with(&mut |p: &marea::Progress| {
+            let frac = (p.time / p.end_time).clamp(0.0, 1.0);
+            if last_draw.elapsed().as_millis() >= 100 || frac >= 1.0 {
+                last_draw = Instant::now();
+                bar.set_position((frac * 1000.0) as u64);
+                bar.set_message(format!(
+                    "t = {:.4e}/{:.4e} s, step {}, dt {:.2e} s, {:.3e} particle-steps/s",
+                    p.time, p.end_time, p.steps, p.dt, p.particle_steps_per_s
+                ));
+            }
+        });
+        bar.finish_and_clear();
+        out?
+    } else {
+        // Not a terminal: a line every 10 % (none with --quiet).
+        sim.run(!quiet)?
+    };
     println!("{summary}");
     println!("  outputs              {}", dir.display());
     if dir.is_dir() {
