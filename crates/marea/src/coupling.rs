@@ -20,25 +20,21 @@
 //! The wall contact's impulses on a body (when `numerics.wall_contact` is on) are applied to
 //! it as velocity jumps after the step, so fluid + body momentum stays conserved.
 //!
-//! **Body contact** (a simple penalty model, beyond the thesis): at every stage, each surface
-//! sample of a body ([`Walls::surface_samples`], about one per Δx) closer than one particle
-//! spacing Δx to another solid, with overlap δ = Δx − distance, feels `f = (k δ − c v_n) n`
-//! (never pulling) along that solid's outward normal n (v_n: the sample's normal velocity
-//! relative to the other solid, a wall being at rest), applied at the sample. Between two
-//! bodies i < j only i's samples are tested, m is the reduced mass and j receives the
-//! opposite force at the same point, so the pair conserves momentum. A body thus rests about Δx from a wall, which leaves room for the one layer of
-//! fluid particles caught under it (measured: with a zero gap that layer is crushed to
-//! ρ = 1.45 ρ0 and the run stops). The stiffness and damping are set from the body's mass
-//! and the step, `k = m (0.2/Δt)² / N`, `c = m (0.2/Δt) / N` (N: samples in contact), so the
-//! contact oscillates with a period of about 30 steps (resolved by RK4) and at rest carries
-//! the weight at δ = 25 g Δt², far below Δx. The contact's work is reported apart
-//! ([`CoupledBody::contact_work`]).
+//! **Body contact** (beyond the thesis): at every stage each surface sample of a body
+//! ([`Walls::surface_samples`], about one per Δx) closer than one particle spacing Δx to
+//! another solid feels the penalty force of [`marea_rigid::contact`] along that solid's
+//! outward normal, applied at the sample; between two bodies i < j only i's samples are
+//! tested and j receives the opposite force. A body thus rests about Δx from a wall, which
+//! leaves room for the one layer of fluid particles caught under it (measured: with a zero
+//! gap that layer is crushed to ρ = 1.45 ρ0 and the run stops). The contact's work is
+//! reported apart ([`CoupledBody::contact_work`]).
 
 use marea_boundary::{Motion, RigidKinematics, Walls};
 use marea_fluid::{
     Contact, Fluid, FluidError, GhostBoundary, GhostParticle, SolidLoad, StageView, StepReport,
 };
-use marea_rigid::{BodyState, BodyStepper, Powers, RigidBody, RigidError};
+use marea_rigid::contact::{reduced_mass, wrench};
+use marea_rigid::{BodyState, BodyStepper, PenaltyContact, Powers, RigidBody, RigidError};
 use marea_time::{StageWeights, Staged, Tableau};
 use nalgebra::{Point2, Vector2};
 use std::sync::Arc;
@@ -292,7 +288,7 @@ impl Coupled {
         self.states
             .extend(self.bodies.iter().map(|cb| cb.stepper.state()));
         let gap = self.walls.dx();
-        let rate = 0.2 / self.dt;
+        let law = PenaltyContact::for_step(self.dt);
         for i in 0..n {
             let cb = &self.bodies[i];
             let s = self.states[i];
@@ -316,33 +312,34 @@ impl Coupled {
                 continue;
             }
             let mi = cb.body.mass_properties().mass();
-            let count = self.hits.len() as f64;
+            let count = self.hits.len();
             let mut penetration = 0.0f64;
             for &(p, depth, normal, other) in &self.hits {
                 penetration = penetration.max(depth);
-                let m = match other {
-                    Some(j) => {
-                        let mj = self.bodies[j].body.mass_properties().mass();
-                        mi * mj / (mi + mj)
-                    }
-                    None => mi,
-                };
-                let (k, c) = (m * rate * rate / count, m * rate / count);
+                let m = reduced_mass(
+                    mi,
+                    other.map(|j| self.bodies[j].body.mass_properties().mass()),
+                );
                 let v = s.point_velocity([p.x, p.y]);
                 let vo = other.map_or([0.0; 2], |j| self.states[j].point_velocity([p.x, p.y]));
-                let vn = (v[0] - vo[0]) * normal.x + (v[1] - vo[1]) * normal.y;
-                let mag = (k * depth - c * vn).max(0.0);
-                let (fx, fy) = (normal.x * mag, normal.y * mag);
+                let f = law.force(
+                    m,
+                    count,
+                    depth,
+                    [normal.x, normal.y],
+                    [v[0] - vo[0], v[1] - vo[1]],
+                );
+                let w = wrench([p.x, p.y], s.position, f);
                 let o = &mut self.contact[i];
-                o[0] += fx;
-                o[1] += fy;
-                o[2] += (p.x - s.position[0]) * fy - (p.y - s.position[1]) * fx;
+                for (a, b) in o.iter_mut().zip(w) {
+                    *a += b;
+                }
                 if let Some(j) = other {
-                    let sj = self.states[j];
+                    let w = wrench([p.x, p.y], self.states[j].position, [-f[0], -f[1]]);
                     let o = &mut self.contact[j];
-                    o[0] -= fx;
-                    o[1] -= fy;
-                    o[2] -= (p.x - sj.position[0]) * fy - (p.y - sj.position[1]) * fx;
+                    for (a, b) in o.iter_mut().zip(w) {
+                        *a += b;
+                    }
                 }
             }
             let cb = &mut self.bodies[i];

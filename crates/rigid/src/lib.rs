@@ -46,6 +46,7 @@
 //! ```
 
 pub mod body;
+pub mod contact;
 pub mod error;
 pub mod loads;
 pub mod mass;
@@ -55,6 +56,7 @@ pub mod stepper;
 mod vec2;
 
 pub use body::{Dynamics, Energy, Momentum, Powers, RigidBody};
+pub use contact::PenaltyContact;
 pub use error::RigidError;
 pub use loads::{
     ConstantLoad, ExternalLoad, InternalMass, InternalMassKinematics, PrescribedRail,
