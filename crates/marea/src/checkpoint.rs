@@ -9,9 +9,9 @@
 //! `postcard` (f64 as their 8 bytes: the state is restored bit for bit) and replaced
 //! atomically (written beside, then renamed), so a crash while writing keeps the previous one.
 
+use crate::coupling::BodyAccounts;
 use crate::{RunError, Simulation};
 use marea_fluid::{Diagnostics, FluidSnapshot};
-use marea_rigid::{BodyState, Powers};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -21,18 +21,11 @@ pub const FILE: &str = "checkpoint.bin";
 /// Format of the file; a checkpoint of another format or marea version is refused.
 const FORMAT: u32 = 1;
 
-/// One body's state and accounts.
+/// One body's name, state and accounts.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct BodySnapshot {
     pub name: String,
-    pub state: BodyState,
-    pub work: Powers,
-    pub contact_impulse: [f64; 3],
-    pub contact_work: f64,
-    pub max_penetration: f64,
-    pub wall_contact_energy: f64,
-    /// The last stage's acceleration, with which the solid is placed at the next step.
-    pub stage_acceleration: [f64; 3],
+    pub accounts: BodyAccounts,
 }
 
 /// The runner's schedule and accumulators.
@@ -153,13 +146,7 @@ impl Simulation {
                     .iter()
                     .map(|b| BodySnapshot {
                         name: b.name.clone(),
-                        state: b.state,
-                        work: b.work,
-                        contact_impulse: b.contact_impulse,
-                        contact_work: b.contact_work,
-                        max_penetration: b.max_penetration,
-                        wall_contact_energy: b.wall_contact_energy,
-                        stage_acceleration: b.stage_acceleration(),
+                        accounts: BodyAccounts::of(b),
                     })
                     .collect()
             })
@@ -245,13 +232,7 @@ impl Simulation {
                         cb.name, s.name
                     )));
                 }
-                cb.state = s.state;
-                cb.work = s.work;
-                cb.contact_impulse = s.contact_impulse;
-                cb.contact_work = s.contact_work;
-                cb.max_penetration = s.max_penetration;
-                cb.wall_contact_energy = s.wall_contact_energy;
-                cb.set_stage_acceleration(s.stage_acceleration);
+                s.accounts.apply(cb);
             }
             b.place_bodies();
             // Ghosts at the restored poses (for the loads the summary reads); this sorts

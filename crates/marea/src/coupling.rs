@@ -101,17 +101,6 @@ impl CoupledBody {
         }
     }
 
-    /// The acceleration of the last stage evaluated `(a_x, a_y, α)`, with which the solid
-    /// is placed at the next step's start (a checkpoint stores it).
-    pub(crate) fn stage_acceleration(&self) -> [f64; 3] {
-        self.stepper.stage_acceleration()
-    }
-
-    /// Restores [`CoupledBody::stage_acceleration`] (from a checkpoint).
-    pub(crate) fn set_stage_acceleration(&mut self, a: [f64; 3]) {
-        self.stepper.set_stage_acceleration(a);
-    }
-
     /// The body's energy balance at time `t` under `gravity`: `(ΔE, W_contact, W_other)` —
     /// ΔE = E_K + E_P + E_elastic now minus at the start, the contacts' work (the penalty
     /// forces' plus the wall contact's energy jumps) and the work of external loads, dampers,
@@ -146,39 +135,62 @@ impl CoupledBody {
     }
 }
 
-/// A body's state and accounts at a step's start (see [`Coupled::step`]).
-#[derive(Clone, Debug)]
-struct Saved {
+/// A body's state and the accounts it carries from step to step: what a failed step puts
+/// back and a checkpoint stores.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct BodyAccounts {
     state: BodyState,
-    stepper: BodyStepper,
     work: Powers,
     contact_impulse: [f64; 3],
     contact_work: f64,
     max_penetration: f64,
     wall_contact_energy: f64,
+    /// The last stage's acceleration, with which the solid is placed at the next step.
+    stage_acceleration: [f64; 3],
 }
 
-impl Saved {
-    fn of(b: &CoupledBody) -> Self {
+impl BodyAccounts {
+    pub(crate) fn of(b: &CoupledBody) -> Self {
         Self {
             state: b.state,
-            stepper: b.stepper.clone(),
             work: b.work,
             contact_impulse: b.contact_impulse,
             contact_work: b.contact_work,
             max_penetration: b.max_penetration,
             wall_contact_energy: b.wall_contact_energy,
+            stage_acceleration: b.stepper.stage_acceleration(),
         }
     }
 
-    fn restore(&self, b: &mut CoupledBody) {
+    pub(crate) fn apply(&self, b: &mut CoupledBody) {
         b.state = self.state;
-        b.stepper.clone_from(&self.stepper);
         b.work = self.work;
         b.contact_impulse = self.contact_impulse;
         b.contact_work = self.contact_work;
         b.max_penetration = self.max_penetration;
         b.wall_contact_energy = self.wall_contact_energy;
+        b.stepper.set_stage_acceleration(self.stage_acceleration);
+    }
+}
+
+/// A body's accounts and stepper at a step's start (see [`Coupled::step`]).
+#[derive(Clone, Debug)]
+struct Saved {
+    accounts: BodyAccounts,
+    stepper: BodyStepper,
+}
+
+impl Saved {
+    fn of(b: &CoupledBody) -> Self {
+        Self {
+            accounts: BodyAccounts::of(b),
+            stepper: b.stepper.clone(),
+        }
+    }
+
+    fn restore(&self, b: &mut CoupledBody) {
+        self.accounts.apply(b);
+        b.stepper.clone_from(&self.stepper);
     }
 }
 
@@ -366,7 +378,7 @@ impl Coupled {
             if out.is_err() && fluid.time() == t0 {
                 for (b, s) in self.bodies.iter_mut().zip(&self.saved) {
                     s.restore(b);
-                    b.drive(&mut self.walls, &s.state, b.stepper.stage_acceleration());
+                    b.drive(&mut self.walls, &b.state, b.stepper.stage_acceleration());
                 }
             }
             match out {

@@ -256,26 +256,35 @@ fn sigint_leaves_a_resumable_checkpoint() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A fresh folder holding `sweep.ron`: a sweep of the elliptic patch into `out/`, with
+/// `fields` (RON) after its name, case and output folder.
+fn sweep_file(tag: &str, fields: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("marea-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../cases/elliptic_patch.ron")
+        .canonicalize()
+        .unwrap();
+    let file = dir.join("sweep.ron");
+    let text = format!(
+        "Sweep(\n name: {tag:?},\n case: {case:?},\n out: {:?},\n {fields}\n)\n",
+        dir.join("out")
+    );
+    std::fs::write(&file, text).unwrap();
+    (dir, file)
+}
+
 /// `marea sweep` runs a 2 × 2 grid locally, two at a time, and writes one table with a row
 /// per point (the values varied and each run's metrics); a second call skips the points
 /// done and runs again only the one whose summary is missing; `--slurm` writes a job array
 /// over the points that bash accepts, and `--point K` runs one point.
 #[test]
 fn a_two_by_two_sweep_runs_locally_and_writes_one_table() {
-    let dir = std::env::temp_dir().join(format!("marea-cli-sweep-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/elliptic_patch.ron");
-    let file = dir.join("sweep.ron");
-    std::fs::write(
-        &file,
-        format!(
-            "Sweep(\n name: \"ep\",\n case: {:?},\n out: {:?},\n set: [(\"end_time\", \"0.002\"), (\"output.frames\", \"None\")],\n grid: [(\"resolution\", [\"8\", \"12\"]), (\"numerics.cfl\", [\"0.5\", \"1.0\"])],\n parallel: 2,\n)\n",
-            case.canonicalize().unwrap(),
-            dir.join("out")
-        ),
-    )
-    .unwrap();
+    let (dir, file) = sweep_file(
+        "sweep",
+        "set: [(\"end_time\", \"0.002\"), (\"output.frames\", \"None\")],\n grid: [(\"resolution\", [\"8\", \"12\"]), (\"numerics.cfl\", [\"0.5\", \"1.0\"])],\n parallel: 2,",
+    );
     let run = |extra: &[&str]| {
         let o = marea()
             .arg("sweep")
@@ -351,20 +360,10 @@ fn a_two_by_two_sweep_runs_locally_and_writes_one_table() {
 /// point and the field.
 #[test]
 fn a_sweep_with_a_bad_point_is_refused_before_running() {
-    let dir = std::env::temp_dir().join(format!("marea-cli-badsweep-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/elliptic_patch.ron");
-    let file = dir.join("sweep.ron");
-    std::fs::write(
-        &file,
-        format!(
-            "Sweep(name: \"bad\", case: {:?}, out: {:?}, grid: [(\"numerics.cfl\", [\"1.0\", \"5.0\"])])\n",
-            case.canonicalize().unwrap(),
-            dir.join("out")
-        ),
-    )
-    .unwrap();
+    let (dir, file) = sweep_file(
+        "badsweep",
+        "grid: [(\"numerics.cfl\", [\"1.0\", \"5.0\"])],",
+    );
     let o = marea().arg("sweep").arg(&file).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
