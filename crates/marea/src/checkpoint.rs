@@ -10,8 +10,8 @@
 //! atomically (written beside, then renamed), so a crash while writing keeps the previous one.
 
 use crate::coupling::BodyAccounts;
-use crate::{RunError, Simulation};
-use marea_fluid::{Diagnostics, FluidSnapshot};
+use crate::{RunError, RunnerState, Simulation};
+use marea_fluid::FluidSnapshot;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -28,26 +28,6 @@ pub(crate) struct BodySnapshot {
     pub accounts: BodyAccounts,
 }
 
-/// The runner's schedule and accumulators.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub(crate) struct RunnerSnapshot {
-    pub next_series: u64,
-    pub next_frame: u64,
-    pub next_probe: u64,
-    pub next_energy: u64,
-    pub next_checkpoint: u64,
-    pub last_dt: f64,
-    pub solid_impulse: [f64; 2],
-    pub initial: Diagnostics,
-    pub last_written: [f64; 4],
-    pub inside_max: usize,
-    pub probe_history: Vec<Vec<(f64, f64)>>,
-    pub exchanged_max: Option<f64>,
-    pub residual_max: f64,
-    pub system_residual_max: f64,
-    pub wall_s: f64,
-}
-
 /// The content of `checkpoint.bin`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Checkpoint {
@@ -58,7 +38,10 @@ pub(crate) struct Checkpoint {
     pub origin: String,
     pub fluid: FluidSnapshot,
     pub bodies: Vec<BodySnapshot>,
-    pub runner: RunnerSnapshot,
+    /// The runner's schedule and accumulators.
+    pub runner: RunnerState,
+    /// The energy budget's normalising scale, when energy is written.
+    pub exchanged_max: Option<f64>,
     /// Output files (name in the output folder) and their lengths (B).
     pub files: Vec<(String, u64)>,
     /// Frames written, `(time, file name)`.
@@ -158,23 +141,8 @@ impl Simulation {
             origin: self.case.origin.clone(),
             fluid: self.fluid.snapshot(),
             bodies,
-            runner: RunnerSnapshot {
-                next_series: self.next_series,
-                next_frame: self.next_frame,
-                next_probe: self.next_probe,
-                next_energy: self.next_energy,
-                next_checkpoint: self.next_checkpoint,
-                last_dt: self.last_dt,
-                solid_impulse: self.solid_impulse,
-                initial: self.initial,
-                last_written: self.last_written,
-                inside_max: self.inside_max,
-                probe_history: self.probe_history.clone(),
-                exchanged_max: self.budget.as_ref().map(|b| b.exchanged_max()),
-                residual_max: self.residual_max,
-                system_residual_max: self.system_residual_max,
-                wall_s: self.wall_s,
-            },
+            runner: self.st.clone(),
+            exchanged_max: self.budget.as_ref().map(|b| b.exchanged_max()),
             files,
             frames: w
                 .frames
@@ -245,27 +213,13 @@ impl Simulation {
                 .restore(c.fluid.clone())
                 .map_err(|e| mismatch(format!("the fluid does not take its state: {e}")))?;
         }
-        let r = &c.runner;
-        if r.probe_history.len() != sim.probe_history.len() {
+        if c.runner.probe_history.len() != sim.st.probe_history.len() {
             return Err(mismatch("the probes differ".to_string()));
         }
-        sim.next_series = r.next_series;
-        sim.next_frame = r.next_frame;
-        sim.next_probe = r.next_probe;
-        sim.next_energy = r.next_energy;
-        sim.next_checkpoint = r.next_checkpoint;
-        sim.last_dt = r.last_dt;
-        sim.solid_impulse = r.solid_impulse;
-        sim.initial = r.initial;
-        sim.last_written = r.last_written;
-        sim.inside_max = r.inside_max;
-        sim.probe_history = r.probe_history.clone();
-        if let (Some(b), Some(v)) = (sim.budget.as_mut(), r.exchanged_max) {
+        sim.st = c.runner.clone();
+        if let (Some(b), Some(v)) = (sim.budget.as_mut(), c.exchanged_max) {
             b.set_exchanged_max(v);
         }
-        sim.residual_max = r.residual_max;
-        sim.system_residual_max = r.system_residual_max;
-        sim.wall_s = r.wall_s;
         sim.writers = Some(crate::Writers::open(
             &sim.output,
             sim.boundary.as_ref(),

@@ -126,6 +126,30 @@ pub struct Progress {
     pub elapsed_s: f64,
 }
 
+/// What the runner carries between steps besides the fluid and the bodies: the output
+/// schedule and the accumulators of the summary.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct RunnerState {
+    pub(crate) next_series: u64,
+    pub(crate) next_frame: u64,
+    pub(crate) last_dt: f64,
+    /// ∫ Σ_b F_b dt over the run so far (N s/m): the momentum the fluid gave the solids.
+    pub(crate) solid_impulse: [f64; 2],
+    pub(crate) initial: Diagnostics,
+    pub(crate) wall_s: f64,
+    /// Times of the last series row, frame, probe row and energy row written (no time is
+    /// written twice).
+    pub(crate) last_written: [f64; 4],
+    pub(crate) next_probe: u64,
+    pub(crate) inside_max: usize,
+    /// `(t, p)` of every probe row written, for `probe_<name>.png`.
+    pub(crate) probe_history: Vec<Vec<(f64, f64)>>,
+    pub(crate) next_energy: u64,
+    pub(crate) residual_max: f64,
+    pub(crate) system_residual_max: f64,
+    pub(crate) next_checkpoint: u64,
+}
+
 /// A scene being run: the fluid, its clock, its output schedule and writers.
 pub struct Simulation {
     name: String,
@@ -133,38 +157,22 @@ pub struct Simulation {
     end_time: f64,
     output: Output,
     writers: Option<Writers>,
-    next_series: u64,
-    next_frame: u64,
-    last_dt: f64,
-    /// ∫ Σ_b F_b dt over the run so far (N s/m): the momentum the fluid gave the solids.
-    solid_impulse: [f64; 2],
-    initial: Diagnostics,
-    wall_s: f64,
-    /// Times of the last series row, frame, probe row and energy row written (no time is
-    /// written twice).
-    last_written: [f64; 4],
     /// The solids and the bodies driving some of them.
     boundary: Option<coupling::Coupled>,
     probes: Vec<Probe>,
     gauges: Vec<Gauge>,
-    next_probe: u64,
-    inside_max: usize,
     probe_references: Vec<Option<ResolvedReference>>,
-    /// `(t, p)` of every probe row written, for `probe_<name>.png`.
-    probe_history: Vec<Vec<(f64, f64)>>,
     /// The energy budget, when the scene asks for energy output (SPEC §7).
     budget: Option<Budget>,
-    next_energy: u64,
     last_energy: Option<BudgetRow>,
-    residual_max: f64,
     last_system: Option<SystemBudget>,
-    system_residual_max: f64,
     /// The case of the scene (stored in checkpoints).
     case: marea_case::Case,
-    next_checkpoint: u64,
     /// Set from outside (SIGINT): the run stops after the step in progress, writing a
     /// checkpoint, the last state and the summary.
     stop: Option<Arc<AtomicBool>>,
+    /// The output schedule and the accumulators (a checkpoint stores them whole).
+    st: RunnerState,
 }
 
 impl Simulation {
@@ -232,35 +240,39 @@ impl Simulation {
             dir = %output.dir.display(),
             "simulation created"
         );
+        let n_probes = probes.len();
         let mut sim = Self {
             name,
             fluid,
             end_time,
             output,
             writers,
-            next_series: 0,
-            next_frame: 0,
-            last_dt: 0.0,
-            solid_impulse: [0.0; 2],
-            initial,
-            wall_s: 0.0,
-            last_written: [f64::NAN; 4],
             boundary,
             gauges,
-            next_probe: 0,
-            inside_max: 0,
-            probe_history: vec![Vec::new(); probes.len()],
             probe_references,
             probes,
             budget,
-            next_energy: 0,
             last_energy: None,
-            residual_max: 0.0,
             last_system: None,
-            system_residual_max: 0.0,
             case,
-            next_checkpoint: 1,
             stop: None,
+
+            st: RunnerState {
+                next_series: 0,
+                next_frame: 0,
+                last_dt: 0.0,
+                solid_impulse: [0.0; 2],
+                initial,
+                wall_s: 0.0,
+                last_written: [f64::NAN; 4],
+                next_probe: 0,
+                inside_max: 0,
+                probe_history: vec![Vec::new(); n_probes],
+                next_energy: 0,
+                residual_max: 0.0,
+                system_residual_max: 0.0,
+                next_checkpoint: 1,
+            },
         };
         sim.write_due(false)?;
         Ok(sim)
@@ -293,12 +305,12 @@ impl Simulation {
 
     /// Wall-clock time spent stepping so far (s), outputs included.
     pub fn wall_s(&self) -> f64 {
-        self.wall_s
+        self.st.wall_s
     }
 
     /// Diagnostics of the initial state.
     pub fn initial_diagnostics(&self) -> &Diagnostics {
-        &self.initial
+        &self.st.initial
     }
 
     /// The solids of the scene, if any.
@@ -327,11 +339,13 @@ impl Simulation {
         let b = self.budget.as_mut()?;
         Some(match b.row(&self.fluid) {
             Ok(r) => {
-                self.residual_max = self.residual_max.max(r.relative_residual().abs());
+                self.st.residual_max = self.st.residual_max.max(r.relative_residual().abs());
                 self.last_energy = Some(r.clone());
                 if let Some(sys) = self.system_budget(&r) {
-                    self.system_residual_max =
-                        self.system_residual_max.max(sys.relative_residual().abs());
+                    self.st.system_residual_max = self
+                        .st
+                        .system_residual_max
+                        .max(sys.relative_residual().abs());
                     self.last_system = Some(sys);
                 }
                 Ok(r)
@@ -419,11 +433,11 @@ impl Simulation {
         };
         match out {
             Ok(r) => {
-                self.last_dt = r.dt;
+                self.st.last_dt = r.dt;
                 for l in self.fluid.solid_loads() {
                     let f = l.force();
-                    self.solid_impulse[0] += f[0] * r.dt;
-                    self.solid_impulse[1] += f[1] * r.dt;
+                    self.st.solid_impulse[0] += f[0] * r.dt;
+                    self.st.solid_impulse[1] += f[1] * r.dt;
                 }
                 self.write_due(false)
             }
@@ -449,7 +463,7 @@ impl Simulation {
         }
         let start = Instant::now();
         self.step_towards(self.end_time)?;
-        self.wall_s += start.elapsed().as_secs_f64();
+        self.st.wall_s += start.elapsed().as_secs_f64();
         self.checkpoint_if_due()
     }
 
@@ -465,7 +479,7 @@ impl Simulation {
         while self.fluid.time() < t - tol {
             self.step_towards(t)?;
         }
-        self.wall_s += start.elapsed().as_secs_f64();
+        self.st.wall_s += start.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -510,7 +524,7 @@ impl Simulation {
             if let Err(e) = self.step_towards(end) {
                 break Err(e);
             }
-            self.wall_s += t0.elapsed().as_secs_f64();
+            self.st.wall_s += t0.elapsed().as_secs_f64();
             if let Err(e) = self.checkpoint_if_due() {
                 break Err(e);
             }
@@ -530,7 +544,7 @@ impl Simulation {
                 time: self.fluid.time(),
                 end_time: end,
                 steps: self.steps(),
-                dt: self.last_dt,
+                dt: self.st.last_dt,
                 particle_steps_per_s: n * (self.steps() - steps0) as f64 / el.max(1e-9),
                 elapsed_s: el,
             });
@@ -538,7 +552,7 @@ impl Simulation {
         result?;
         self.write_due(true)?;
         if self.boundary.is_some() {
-            self.inside_max = self.inside_max.max(self.particles_inside_walls());
+            self.st.inside_max = self.st.inside_max.max(self.particles_inside_walls());
         }
         self.draw_probes()?;
         let wall = start.elapsed().as_secs_f64();

@@ -214,7 +214,7 @@ impl Simulation {
                 source,
             })?;
         }
-        self.last_written[3] = row.time;
+        self.st.last_written[3] = row.time;
         Ok(())
     }
 
@@ -230,7 +230,7 @@ impl Simulation {
                 &self.name,
                 p,
                 self.probe_references[k].as_ref(),
-                &self.probe_history[k],
+                &self.st.probe_history[k],
             )
             .map_err(|source| RunError::Io { path, source })?;
         }
@@ -278,7 +278,7 @@ impl Simulation {
     pub(crate) fn write_tables(&mut self) -> Result<(), RunError> {
         let t = self.fluid.time();
         let inside = self.particles_inside_walls();
-        self.inside_max = self.inside_max.max(inside);
+        self.st.inside_max = self.st.inside_max.max(inside);
         if inside > 0
             && let Some(w) = self.walls()
         {
@@ -312,7 +312,7 @@ impl Simulation {
         let Some(w) = self.writers.as_mut() else {
             return Ok(());
         };
-        for (h, &p) in self.probe_history.iter_mut().zip(&probes) {
+        for (h, &p) in self.st.probe_history.iter_mut().zip(&probes) {
             h.push((t, p));
         }
         for (kind, tw, path) in w.tables.iter_mut() {
@@ -340,7 +340,7 @@ impl Simulation {
                 source,
             })?;
         }
-        self.last_written[2] = t;
+        self.st.last_written[2] = t;
         Ok(())
     }
 
@@ -354,46 +354,46 @@ impl Simulation {
         let due = |next: u64, dt: Option<f64>| is_due(next, dt, t);
         let after = |next: &mut u64, dt: f64| advance_past(next, dt, t);
         if let Some((sw, path)) = w.series.as_mut()
-            && (due(self.next_series, self.output.series) || force)
-            && self.last_written[0] != t
+            && (due(self.st.next_series, self.output.series) || force)
+            && self.st.last_written[0] != t
         {
-            sw.write(t, self.last_dt, &self.fluid.diagnostics())
+            sw.write(t, self.st.last_dt, &self.fluid.diagnostics())
                 .map_err(|source| RunError::Io {
                     path: path.clone(),
                     source,
                 })?;
-            self.last_written[0] = t;
+            self.st.last_written[0] = t;
             tracing::debug!(t, "series row written");
         }
         if let Some(fw) = w.frames.as_mut()
-            && (due(self.next_frame, self.output.frames) || force)
-            && self.last_written[1] != t
+            && (due(self.st.next_frame, self.output.frames) || force)
+            && self.st.last_written[1] != t
         {
             let file = fw.write(&self.fluid).map_err(|source| RunError::Io {
                 path: self.output.dir.clone(),
                 source,
             })?;
-            self.last_written[1] = t;
+            self.st.last_written[1] = t;
             tracing::debug!(t, file = %file.display(), "frame written");
         }
         let tables_due = !w.tables.is_empty()
-            && (due(self.next_probe, self.output.probes) || force)
-            && self.last_written[2] != t;
+            && (due(self.st.next_probe, self.output.probes) || force)
+            && self.st.last_written[2] != t;
         let energy_interval = self.output.energy.as_ref().map(|e| e.interval);
         let energy_due = w.energy.is_some()
-            && (due(self.next_energy, energy_interval) || force)
-            && self.last_written[3] != t;
+            && (due(self.st.next_energy, energy_interval) || force)
+            && self.st.last_written[3] != t;
         if let Some(dt) = energy_interval {
-            after(&mut self.next_energy, dt);
+            after(&mut self.st.next_energy, dt);
         }
         if let Some(dt) = self.output.series {
-            after(&mut self.next_series, dt);
+            after(&mut self.st.next_series, dt);
         }
         if let Some(dt) = self.output.frames {
-            after(&mut self.next_frame, dt);
+            after(&mut self.st.next_frame, dt);
         }
         if let Some(dt) = self.output.probes {
-            after(&mut self.next_probe, dt);
+            after(&mut self.st.next_probe, dt);
         }
         if tables_due {
             self.write_tables()?;
@@ -410,20 +410,20 @@ impl Simulation {
         tracing::debug!(%error, "fluid failure; writing the last good state");
         let t = self.fluid.time();
         let mut written = None;
-        if self.last_written[2] != t {
+        if self.st.last_written[2] != t {
             let _ = self.write_tables();
         }
-        if self.last_written[3] != t {
+        if self.st.last_written[3] != t {
             let _ = self.write_energy();
         }
         let _ = self.draw_probes();
         if let Some(w) = self.writers.as_mut() {
             if let Some((sw, _)) = w.series.as_mut()
-                && self.last_written[0] != t
+                && self.st.last_written[0] != t
             {
-                let _ = sw.write(t, self.last_dt, &self.fluid.diagnostics());
+                let _ = sw.write(t, self.st.last_dt, &self.fluid.diagnostics());
             }
-            if self.last_written[1] == t {
+            if self.st.last_written[1] == t {
                 // The last good state is already the last frame.
                 written = w.frames.as_ref().and_then(|f| f.last_path());
             } else {

@@ -26,22 +26,22 @@ impl Simulation {
             if w.series.is_some()
                 && let Some(dt) = self.output.series
             {
-                t = t.min(self.next_series as f64 * dt);
+                t = t.min(self.st.next_series as f64 * dt);
             }
             if w.frames.is_some()
                 && let Some(dt) = self.output.frames
             {
-                t = t.min(self.next_frame as f64 * dt);
+                t = t.min(self.st.next_frame as f64 * dt);
             }
             if !w.tables.is_empty()
                 && let Some(dt) = self.output.probes
             {
-                t = t.min(self.next_probe as f64 * dt);
+                t = t.min(self.st.next_probe as f64 * dt);
             }
             if w.energy.is_some()
                 && let Some(e) = &self.output.energy
             {
-                t = t.min(self.next_energy as f64 * e.interval);
+                t = t.min(self.st.next_energy as f64 * e.interval);
             }
         }
         t
@@ -57,8 +57,8 @@ impl Simulation {
             return Ok(());
         }
         let t = self.fluid.time();
-        if is_due(self.next_checkpoint, Some(dt), t) {
-            advance_past(&mut self.next_checkpoint, dt, t);
+        if is_due(self.st.next_checkpoint, Some(dt), t) {
+            advance_past(&mut self.st.next_checkpoint, dt, t);
             self.checkpoint()?;
         }
         Ok(())

@@ -323,7 +323,7 @@ impl std::fmt::Display for RunSummary {
 
 impl Simulation {
     pub(crate) fn summary(&self, wall_s: f64, steps: u64) -> RunSummary {
-        let d0 = self.initial;
+        let d0 = self.st.initial;
         let d = self.fluid.diagnostics();
         let g = self.fluid.config().gravity;
         let t = self.fluid.time();
@@ -337,8 +337,8 @@ impl Simulation {
             peak_memory: marea_case::memory::peak_resident_bytes(),
             mass_rel_drift: (d.mass - d0.mass) / d0.mass,
             momentum_drift: [
-                d.momentum[0] - d0.momentum[0] - d0.mass * g.x * t + self.solid_impulse[0],
-                d.momentum[1] - d0.momentum[1] - d0.mass * g.y * t + self.solid_impulse[1],
+                d.momentum[0] - d0.momentum[0] - d0.mass * g.x * t + self.st.solid_impulse[0],
+                d.momentum[1] - d0.momentum[1] - d0.mass * g.y * t + self.st.solid_impulse[1],
             ],
             angular_momentum_drift: d.angular_momentum - d0.angular_momentum,
             energy_rel_drift: if scale > 0.0 {
@@ -358,9 +358,9 @@ impl Simulation {
                         .collect()
                 })
                 .unwrap_or_default(),
-            inside_walls_max: self.walls().map(|_| self.inside_max),
-            energy: self.last_energy.clone().map(|r| (r, self.residual_max)),
-            system: self.last_system.map(|b| (b, self.system_residual_max)),
+            inside_walls_max: self.walls().map(|_| self.st.inside_max),
+            energy: self.last_energy.clone().map(|r| (r, self.st.residual_max)),
+            system: self.last_system.map(|b| (b, self.st.system_residual_max)),
             solid_names: solid_names(self.walls()),
             bodies: self
                 .bodies()
