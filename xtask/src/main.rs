@@ -5,6 +5,7 @@
 //! `report.md` and PNG plots. Exits non-zero when any gated metric fails.
 
 mod cases;
+mod docs;
 mod fit;
 mod harness;
 mod measure;
@@ -42,6 +43,9 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write docs/CASE_REFERENCE.md (every case field with its type, default and meaning)
+    /// from crates/case/src/schema.rs.
+    Docs,
     /// The speed report of issue 14: each speed scene at its full-tier resolutions under every
     /// scheme option (wall time, steps, particle-steps/s, errors, `<id>_speed.png`) into
     /// target/bench/{report.md, results.json, *.png}. By default the peers' dam-break scene
@@ -62,6 +66,27 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let (tier, only, out, default_dir) = match cli.command {
+        Command::Docs => {
+            let root = sim::workspace_root();
+            let src = match std::fs::read_to_string(root.join("crates/case/src/schema.rs")) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("docs: reading crates/case/src/schema.rs: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            let path = root.join("docs/CASE_REFERENCE.md");
+            return match std::fs::write(&path, docs::case_reference(&src)) {
+                Ok(()) => {
+                    println!("wrote {}", path.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("docs: writing {}: {e}", path.display());
+                    ExitCode::FAILURE
+                }
+            };
+        }
         Command::Validate { tier, only, out } => (tier, only, out, "validation"),
         Command::Bench { only, out } => {
             // Each speed scene and its scheme variants, as registered (the default last).
