@@ -11,39 +11,17 @@
 //!    surface carries no pressure and a body piercing the surface feels no suction or
 //!    adhesion; ρ_s = ρ0 + p_s/c0².
 //!
-//!    The Neumann increment is *not* scaled by χ. It is the pressure the wall must provide
-//!    to hold fluid against gravity and the wall's acceleration, and it vanishes on walls
-//!    parallel to g − a_B (the sides of a piercing body), so it never acts above the
-//!    waterline of a body at rest. Scaling it too (a literal reading of SPEC §4, "the whole
-//!    ghost pressure falls with the fluid") removes the floor's support of the particles at
-//!    the tip of a thin dam-break front, whose nodes see mostly air (χ ≪ 1): measured at
-//!    H/Δx = 25, the tip then sinks through the floor at t √(g/H) ≈ 1.4 and the run stops at
-//!    the impact; with the increment unscaled the tip stays on the floor until t √(g/H) ≈
-//!    2.1 and only grazes it (≤ 0.01 Δx).
+//!    The Neumann increment is *not* scaled by χ: it is the pressure the wall must provide
+//!    to hold fluid against g − a_B, and vanishes on walls parallel to it (why, measured:
+//!    docs/DESIGN_NOTES.md, "The Neumann increment of the ghost pressure").
 //! 3. u_s^div, u_s^visc by the De Leffe et al. (2011) mirrors; with
 //!    [`DivergenceMirror::Wall`] u_s^div = u_B + (1 − χ)(u* − u_B): the wall's velocity where
 //!    the node's support is full (χ = 1), the fluid's own velocity u* where the node sees a
 //!    void (χ → 0).
 //!
-//!    Why χ here too: the ghost term of the continuity equation, −ρ_i Σ_s (u_s − u_i)·∇_iW_is
-//!    V_s, is the compression of a fluid particle pressed against the wall. Across a gap
-//!    (fluid not touching the wall: a void trapped under a face) it still compresses every
-//!    particle that moves towards the wall, by ρ_i u_i·∇Γ_s (Γ_s the ghosts' kernel sum at
-//!    r_i), as if the wall were in contact: a fluid layer closing a gap of Δx under a flat
-//!    face (from 1.5 Δx to 0.5 Δx) gains Δρ/ρ = Γ_s(0.5 Δx) − Γ_s(1.5 Δx) = 0.24 from the
-//!    ghosts alone. The pressure cannot take that, so the layers close the gap by spreading
-//!    (particle spacing up, Σ W V ≈ 0.89 next to the face) at the density they had, and the
-//!    void's volume stays in the packing. At rest nothing undoes it (the continuity equation
-//!    has no memory of the spacing, the δ-term vanishes on the nearly linear density field,
-//!    and the kernel-deficit force −2p_i Σ∇W V/ρ_i is balanced by a pressure gradient weaker
-//!    than hydrostatic). Measured on body_drop (quick tier, D/Δx = 12): void next to the hull
-//!    9.1e-4 m²/m → 5.9e-5 with the factor, draft error 4.0 % → 1.7 %; at D/Δx = 20: void in
-//!    the notch span 6.5e-4 → 3.3e-4 m²/m (mean of 1–4 s), draft error 1.8 % → 0.87 %. Where
-//!    the fluid fills the node's support (χ = 1) nothing changes. It does not undo a void
-//!    already spread into the packing (a gap left at t = 0 under a fixed face closes to the
-//!    same sparse layer with or without it); Fickian particle shifting with the ghosts as
-//!    filled space does (`marea_fluid::shifting`, `numerics.shifting: Some(Fickian)`;
-//!    body_drop uses it: draft error 1.7 % → 0.09 % at D/Δx = 12).
+//!    χ here too because the ghost term of the continuity equation otherwise compresses
+//!    fluid moving towards a wall it does not touch (why, measured: docs/DESIGN_NOTES.md,
+//!    "The presence factor in the ghost divergence velocity").
 //! 4. e_s = e* (∂e/∂n = 0).
 
 use marea_kernels::Kernel;

@@ -14,9 +14,10 @@ use nalgebra::Vector2;
 /// Energy: where the ghosts are exact images of fluid particles through a flat face, the De
 /// Leffe velocity makes the ghost terms of the continuity and momentum equations cancel pair
 /// by pair in the energy balance (pair (i, s) against the image pair (j, i′)), so a
-/// motionless wall does no work; the wall velocity does not have that property. Measured,
-/// the mirror is stable along a tank's walls but makes an immersed body's ghosts pump energy
-/// into still water (see [`DivergenceMirror::Wall`]), and the wall velocity does not.
+/// motionless wall does no work; the wall velocity does not have that property. The mirror
+/// is stable along a tank's walls but makes an immersed body's ghosts pump energy into still
+/// water, and the wall velocity does not (measurements: docs/LIMITS.md, "Ghost velocity of
+/// the continuity equation").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum DivergenceMirror {
     /// SPEC §4 item 3 (De Leffe et al. 2011): u_s = u_B + w*_τ − w*_n, the normal part of the
@@ -27,13 +28,9 @@ pub enum DivergenceMirror {
     /// J. Comput. Phys. 231), where the fluid fills the node's support; where the node sees a
     /// void (presence χ < 1) u_s = u_B + (1 − χ)(u* − u_B), so that a wall the fluid does not
     /// touch does not compress the fluid approaching it ([`crate::fields`], item 3). Beyond
-    /// the thesis. Measured at D/Δx = 10 over 50 √(D/g), a box
-    /// 2D × D held fixed in a tank of water at rest (the tank keeping the mirror): the box's
-    /// ghosts do +1.36 J/m of work on the water with the mirror (E_K 0.45 J/m, 0.22 m/s at
-    /// its bottom corners) and +0.014 J/m with the wall velocity (E_K 0.023 J/m, as the tank
-    /// alone); fully submerged 0.3 m deep, +48 J/m against −0.06 J/m. Along a tank's walls
-    /// the wall velocity misses the tangential divergence: the dam break's wall-pressure
-    /// plateau error rises from 2.5 % to 27 % at H/Δx = 25.
+    /// the thesis. Along a tank's walls it misses the tangential divergence (the dam break's
+    /// wall-pressure plateau error rises from 2.5 % to 27 % at H/Δx = 25); on a held box it
+    /// does a hundredth of the mirror's spurious work (docs/LIMITS.md).
     Wall,
 }
 

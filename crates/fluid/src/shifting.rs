@@ -250,24 +250,10 @@ pub fn mark_surface<K: Kernel>(
 /// (first and second passes, same order as `s`). A particle keeps only the tangential part of
 /// its shift when its own λ is below [`Shifting::lambda_bulk`] or when a free-surface
 /// particle ([`mark_surface`]) lies within its kernel support (Sun et al. 2017, §2.3: the
-/// vicinity is the support of the surface particles). Without the scan, a particle 2.5 Δx
-/// under a flat surface (Gaussian kernel, support 4 Δx), whose support is cut by the surface
-/// while its λ is already 0.97, is pushed up by the missing neighbours by 0.006 Δx at every
-/// step: a tank at rest then rises (measured: a hydrostatic tank at H/Δx = 20 gained 54 J/m
-/// of potential energy in 1.6 s and moved at 0.4 m/s at its end).
-///
-/// Where either condition holds and a ghost is in the support there is no shift at all:
-/// where the free surface meets a wall, the ghosts above the waterline fill the wall side of
-/// the support, the normal −Σ∇W V/|…| tilts away from the wall, and the tangential remainder
-/// pushed the contact-line particles along the wall at every step (measured in the same tank:
-/// 0.005 Δx per step at the top corners, a vortex in each corner and E_P + 31 J/m in 1.6 s).
-///
-/// Known limitation: a low λ next to a wall can also mean a void in the fluid (the first two
-/// rows under a one-row gap have λ = 0.73 and 0.80), and those rows are not shifted either;
-/// the rows beyond and the flow fill the void. Freezing only the surface's vicinity (the
-/// λ_bulk test dropped) fills such a gap completely and brings taylor_green's decay error
-/// from 5.9 % to 0.04 %, but body_drop's draft error then reads 0.88 % at D/Δx = 12 and
-/// 1.17 % at 20 (the gate is 1 %), against 0.09 % and 0.84 % with this rule: not adopted.
+/// vicinity is the support of the surface particles). Where either condition holds and a
+/// ghost is in the support there is no shift at all. Why both rules, and the limitation
+/// they leave (a void next to a wall is not shifted either), measured: docs/DESIGN_NOTES.md,
+/// "Particle shifting near the free surface and walls".
 #[inline(always)]
 pub fn shift_from<K: Kernel>(
     i: usize,
