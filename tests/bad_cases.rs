@@ -212,6 +212,18 @@ const EXPECTED: &[Expect] = &[
         field: "`solids[1].shape`",
         fix: "move the solid into the domain or enlarge domain.bounds",
     },
+    Expect {
+        file: "fluid_polygon_self_intersecting",
+        kind: "invalid",
+        field: "`fluid[0].vertices`",
+        fix: "give the vertices of a simple polygon",
+    },
+    Expect {
+        file: "fluid_polygon_duplicate_vertex",
+        kind: "invalid",
+        field: "`fluid[0].vertices`",
+        fix: "give the vertices of a simple polygon",
+    },
 ];
 
 fn corpus() -> PathBuf {

@@ -283,6 +283,16 @@ impl Case {
                             "give finite coordinates in m",
                         ));
                     }
+                    if let Some(problem) = polygon_defect(vertices) {
+                        return Err(invalid(
+                            o,
+                            format!("{field}.vertices"),
+                            format!("{vertices:?}"),
+                            problem,
+                            "give the vertices of a simple polygon, each once, in order around \
+                             it (clockwise or counter-clockwise)",
+                        ));
+                    }
                 }
             }
             if let Some((lo, hi)) = self.domain.bounds {
@@ -422,4 +432,79 @@ impl Case {
         }
         m
     }
+}
+
+/// Why `v` is not a simple polygon, if it is not: a vertex given twice, two edges that cross
+/// or touch (other than neighbours at their shared vertex), or a zero area. The winding
+/// test that fills a region counts a self-intersecting outline's lobes with opposite signs,
+/// so such a region would be filled in part only.
+pub(crate) fn polygon_defect(v: &[(f64, f64)]) -> Option<String> {
+    let n = v.len();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in v {
+        lo = [lo[0].min(p.0), lo[1].min(p.1)];
+        hi = [hi[0].max(p.0), hi[1].max(p.1)];
+    }
+    let tol = 1e-12 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
+    for i in 0..n {
+        for j in i + 1..n {
+            if (v[i].0 - v[j].0).abs() <= tol && (v[i].1 - v[j].1).abs() <= tol {
+                return Some(format!(
+                    "vertices {i} and {j} are the same point {:?}",
+                    v[i]
+                ));
+            }
+        }
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let on = |p: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        p.0 >= a.0.min(b.0) - tol
+            && p.0 <= a.0.max(b.0) + tol
+            && p.1 >= a.1.min(b.1) - tol
+            && p.1 <= a.1.max(b.1) + tol
+    };
+    let meet = |a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)| {
+        let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+        let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+        let eps = tol * tol;
+        if ((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps))
+            && ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps))
+        {
+            return true;
+        }
+        (d1.abs() <= eps && on(a, c, d))
+            || (d2.abs() <= eps && on(b, c, d))
+            || (d3.abs() <= eps && on(c, a, b))
+            || (d4.abs() <= eps && on(d, a, b))
+    };
+    for i in 0..n {
+        for j in i + 1..n {
+            // Neighbouring edges share a vertex by construction.
+            if j == i + 1 || (i == 0 && j == n - 1) {
+                continue;
+            }
+            let (a, b) = (v[i], v[(i + 1) % n]);
+            let (c, d) = (v[j], v[(j + 1) % n]);
+            if meet(a, b, c, d) {
+                return Some(format!(
+                    "edges {i}–{} and {j}–{} cross or touch: the outline intersects itself",
+                    (i + 1) % n,
+                    (j + 1) % n
+                ));
+            }
+        }
+    }
+    let area: f64 = (0..n)
+        .map(|k| {
+            let (a, b) = (v[k], v[(k + 1) % n]);
+            a.0 * b.1 - b.0 * a.1
+        })
+        .sum::<f64>()
+        * 0.5;
+    if area.abs() <= tol * tol {
+        return Some("the polygon has zero area (its vertices are on one line)".into());
+    }
+    None
 }

@@ -1133,3 +1133,31 @@ fn a_case_larger_than_the_memory_is_refused_with_a_resolution_that_fits() {
     );
     assert!(c.check_memory(&m, avail).is_ok());
 }
+
+/// Simple polygons (convex or not, either orientation) pass; a bow tie, a vertex touching
+/// another edge, a repeated vertex and a degenerate outline are named.
+#[test]
+fn fluid_polygons_must_be_simple() {
+    use crate::check::polygon_defect;
+    let l_shape = [
+        (0.0, 0.0),
+        (2.0, 0.0),
+        (2.0, 1.0),
+        (1.0, 1.0),
+        (1.0, 2.0),
+        (0.0, 2.0),
+    ];
+    assert_eq!(polygon_defect(&l_shape), None);
+    let mut rev = l_shape;
+    rev.reverse();
+    assert_eq!(polygon_defect(&rev), None);
+    let bow = [(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)];
+    assert!(polygon_defect(&bow).unwrap().contains("intersects itself"));
+    // Vertex 3 lies on edge 0–1.
+    let touch = [(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 0.0), (0.0, 1.0)];
+    assert!(polygon_defect(&touch).unwrap().contains("cross or touch"));
+    let dup = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 0.0), (0.0, 1.0)];
+    assert!(polygon_defect(&dup).unwrap().contains("same point"));
+    let line = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)];
+    assert!(polygon_defect(&line).unwrap().contains("zero area"));
+}
