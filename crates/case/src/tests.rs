@@ -3,6 +3,16 @@
 use super::*;
 use std::path::PathBuf;
 
+/// A non-convex simple polygon, an "L" of 2 m × 2 m.
+const L_SHAPE: [(f64, f64); 6] = [
+    (0.0, 0.0),
+    (2.0, 0.0),
+    (2.0, 1.0),
+    (1.0, 1.0),
+    (1.0, 2.0),
+    (0.0, 2.0),
+];
+
 fn cases_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../cases")
 }
@@ -225,14 +235,7 @@ fn polygon_contains_is_strict() {
     assert!(!polygon_contains(&sq, 0.5, 0.0));
     assert!(!polygon_contains(&sq, 1.5, 0.5));
     // A non-convex "L".
-    let l = [
-        (0.0, 0.0),
-        (2.0, 0.0),
-        (2.0, 1.0),
-        (1.0, 1.0),
-        (1.0, 2.0),
-        (0.0, 2.0),
-    ];
+    let l = L_SHAPE;
     assert!(polygon_contains(&l, 0.5, 1.5));
     assert!(!polygon_contains(&l, 1.5, 1.5));
 }
@@ -1139,14 +1142,7 @@ fn a_case_larger_than_the_memory_is_refused_with_a_resolution_that_fits() {
 #[test]
 fn fluid_polygons_must_be_simple() {
     use crate::check::polygon_defect;
-    let l_shape = [
-        (0.0, 0.0),
-        (2.0, 0.0),
-        (2.0, 1.0),
-        (1.0, 1.0),
-        (1.0, 2.0),
-        (0.0, 2.0),
-    ];
+    let l_shape = L_SHAPE;
     assert_eq!(polygon_defect(&l_shape), None);
     let mut rev = l_shape;
     rev.reverse();
