@@ -392,3 +392,38 @@ fn binary_frames_read_back_with_an_independent_reader() {
     assert!(sizes[0] > sizes[1] && sizes[1] > sizes[2], "{sizes:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A run whose frames would not fit on the output disk is refused before it starts, naming
+/// `output.frames` and an interval that fits; `check`'s figure counts the frames.
+#[test]
+fn a_run_whose_outputs_exceed_the_disk_is_refused() {
+    use marea_case::memory::{available_disk, frame_bytes_per_particle, output_bytes};
+    let mut case = Case::load(workspace().join("cases/elliptic_patch.ron")).unwrap();
+    let out = temp_dir("disk");
+    case.set("resolution", "12").unwrap();
+    case.set("output.dir", out.to_str().unwrap()).unwrap();
+    let n = case.derived().unwrap().particles;
+    let (_, frames) = output_bytes(&case, n);
+    assert_eq!(
+        frames,
+        (0.008f64 / 1e-3).floor() as u64 + 2,
+        "every 1e-3 s and the end"
+    );
+    let Some(free) = available_disk(&out) else {
+        return; // no disk figure on this system: nothing is refused
+    };
+    // Twice the free space in frames, at the frame interval of the case.
+    let per_frame = n as f64 * frame_bytes_per_particle(marea_case::FrameFormat::Compact);
+    let end = 2.0 * free / per_frame * 1e-3;
+    case.set("end_time", &format!("{end:e}")).unwrap();
+    let err = Simulation::new(case.build().unwrap(), true)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        err.contains("`output.frames`") && err.contains("free"),
+        "{err}"
+    );
+    assert!(err.contains("write frames less often"), "{err}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -157,6 +157,55 @@ pub fn bytes_text(b: f64) -> String {
     }
 }
 
+/// Bytes per particle of one frame in each encoding, measured on a dam-break frame of
+/// 5 000 particles at t = 0.4 s (`output::write_frame`): 168, 77 and 40.5 B; rounded up,
+/// since a frame of a less regular state compresses less.
+pub fn frame_bytes_per_particle(format: crate::FrameFormat) -> f64 {
+    match format {
+        crate::FrameFormat::Ascii => 175.0,
+        crate::FrameFormat::Binary => 90.0,
+        crate::FrameFormat::Compact => 55.0,
+    }
+}
+
+/// Bytes of one CSV value as the writers print it (`1.2345678901234567e-3,`).
+const CSV_VALUE_BYTES: f64 = 24.0;
+
+/// The disk space the outputs of a run will take (B) and the number of frames: frames at
+/// every multiple of `output.frames` and at the end, CSV rows of the series (13 columns),
+/// of the tables (the probes, gauges, solids' loads and bodies) and of the energy output
+/// (about 30 columns).
+pub fn output_bytes(case: &crate::Case, particles: usize) -> (f64, u64) {
+    let bodies = case.solids.iter().filter(|s| s.body.is_some()).count();
+    let table_columns =
+        1 + case.probes.len() + case.gauges.len() + 7 * case.solids.len() + 16 * bodies;
+    let t = case.end_time;
+    let rows = |dt: Option<f64>| dt.map_or(0.0, |d| (t / d).floor() + 2.0);
+    let frames = rows(case.output.frames);
+    let per = frame_bytes_per_particle(case.output.frame_format);
+    let mut b = frames * particles as f64 * per;
+    b += rows(case.output.series) * 13.0 * CSV_VALUE_BYTES;
+    b += rows(case.output.probes.or(case.output.series)) * table_columns as f64 * CSV_VALUE_BYTES;
+    if let Some(e) = &case.output.energy {
+        b += rows(e.interval.or(case.output.series)) * 30.0 * CSV_VALUE_BYTES;
+    }
+    (b, frames as u64)
+}
+
+/// Space available to this user on the file system that holds `dir` (B), from its nearest
+/// existing ancestor; `None` where it cannot be read.
+pub fn available_disk(dir: &std::path::Path) -> Option<f64> {
+    let mut p = if dir.is_absolute() {
+        dir.to_path_buf()
+    } else {
+        std::env::current_dir().ok()?.join(dir)
+    };
+    while !p.exists() {
+        p = p.parent()?.to_path_buf();
+    }
+    fs4::available_space(&p).ok().map(|b| b as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

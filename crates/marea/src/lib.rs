@@ -103,6 +103,48 @@ pub enum RunError {
     },
 }
 
+/// Refuses a run whose outputs would not fit on the disk of `dir` (the estimate of
+/// [`marea_case::memory::output_bytes`]), naming the frame interval that fits.
+fn check_disk(
+    case: &marea_case::Case,
+    particles: usize,
+    dir: &std::path::Path,
+) -> Result<(), RunError> {
+    use marea_case::memory::{available_disk, bytes_text, output_bytes};
+    let (need, frames) = output_bytes(case, particles);
+    let Some(free) = available_disk(dir) else {
+        return Ok(());
+    };
+    if need <= free {
+        return Ok(());
+    }
+    let fits = case.output.frames.map(|f| f * need / (0.9 * free));
+    Err(RunError::Case(Box::new(CaseError::Invalid {
+        origin: case.origin.clone(),
+        field: "output.frames".into(),
+        value: format!("{:?}", case.output.frames),
+        problem: format!(
+            "the outputs would take about {} ({frames} frames of {particles} particles in \
+             {:?}) and the disk of {} has {} free",
+            bytes_text(need),
+            case.output.frame_format,
+            dir.display(),
+            bytes_text(free)
+        ),
+        fix: match fits {
+            Some(f) => format!(
+                "write frames less often, e.g. output.frames: Some({f:.3e}){}, or free disk space",
+                if case.output.frame_format == marea_case::FrameFormat::Compact {
+                    ""
+                } else {
+                    ", or set output.frame_format: Compact"
+                }
+            ),
+            None => "free disk space or write the series less often".into(),
+        },
+    })))
+}
+
 impl From<CaseError> for RunError {
     fn from(e: CaseError) -> Self {
         RunError::Case(Box::new(e))
@@ -212,6 +254,7 @@ impl Simulation {
         }
         let writers = if outputs {
             check_writable(&output.dir)?;
+            check_disk(&case, fluid.particles().len(), &output.dir)?;
             Some(Writers::open(
                 &output,
                 boundary.as_ref(),

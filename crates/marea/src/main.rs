@@ -229,6 +229,15 @@ fn real_main() -> Result<()> {
                 println!("  warning: {w}");
             }
             println!("  output      {}", c.output.dir.display());
+            let (bytes, frames) = marea_case::memory::output_bytes(&c, d.particles);
+            println!(
+                "  outputs     about {} ({frames} frames, {:?}){}",
+                marea_case::memory::bytes_text(bytes),
+                c.output.frame_format,
+                marea_case::memory::available_disk(&c.output.dir)
+                    .map(|a| format!("; {} free on its disk", marea_case::memory::bytes_text(a)))
+                    .unwrap_or_default()
+            );
             match marea_case::output::check_creatable(&c.output.dir) {
                 Ok(true) => println!("  output folder is writable"),
                 Ok(false) => println!("  output folder does not exist yet: `run` creates it"),
