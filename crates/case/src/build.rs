@@ -223,13 +223,9 @@ impl Case {
         // Memory, before the lattice is filled: the regions' area in Δx² (overlaps counted
         // twice, an upper bound), at most the lattice's nodes.
         let area: f64 = self.fluid.iter().map(Region::area).sum();
+        let kind = self.numerics.kernel.kind();
+        let (hdx, shifting) = (self.numerics.h_over_dx, self.numerics.shifting.is_some());
         let estimate_for = |particles: f64| {
-            let mut probe = FluidConfig::new(dx, rho0, 1.0);
-            probe.kernel = self.numerics.kernel.kind();
-            probe.h = h;
-            if self.numerics.shifting.is_some() {
-                probe.shifting = Some(marea_fluid::Shifting::fickian(1.0, 0.1));
-            }
             let reach = (
                 [lo[0] - support, lo[1] - support],
                 [hi[0] + support, hi[1] + support],
@@ -244,8 +240,8 @@ impl Case {
             MemoryEstimate::new(
                 particles,
                 ghosts,
-                probe.bytes_per_particle_estimate(),
-                probe.expected_neighbours(),
+                marea_fluid::bytes_per_particle_estimate(kind, hdx, shifting),
+                marea_fluid::expected_neighbours(kind, hdx),
                 self.output.frames.is_some(),
             )
         };

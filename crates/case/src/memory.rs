@@ -2,13 +2,11 @@
 //! machine can give it.
 //!
 //! The estimate counts, per fluid particle, the state, scratch and neighbour-list bytes of a
-//! stepping fluid ([`marea_fluid::FluidConfig::bytes_per_particle_estimate`], checked against
+//! stepping fluid ([`marea_fluid::bytes_per_particle_estimate`], checked against
 //! the stepping fluid's own count in `marea-fluid`'s tests), the text buffer of an ASCII VTU
 //! frame when frames are written, and per ghost its fields, mirror node and interpolation
 //! and fluid lists. `marea check` prints it beside the peak memory it measures over its timed
 //! steps.
-
-use std::f64::consts::PI;
 
 /// Bytes of the ASCII VTU text buffer per particle while a frame is written (its capacity in
 /// `output::write_vtu`).
@@ -90,11 +88,6 @@ pub fn ghost_bound(
     }
     let band = support.min(w.max(h));
     (2.0 * (w + h) * band / (dx * dx)).min((w + dx) * (h + dx) / (dx * dx))
-}
-
-/// Area of a circle of radius r (m²).
-pub(crate) fn circle_area(r: f64) -> f64 {
-    PI * r * r
 }
 
 /// The memory this process may still use (B): the smaller of the kernel's `MemAvailable`

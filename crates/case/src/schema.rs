@@ -786,7 +786,7 @@ impl Region {
     /// a self-intersecting polygon is refused before this is used).
     pub fn area(&self) -> f64 {
         match self {
-            Region::Circle { radius, .. } => crate::memory::circle_area(*radius),
+            Region::Circle { radius, .. } => std::f64::consts::PI * radius * radius,
             Region::Rectangle { min, max } => (max.0 - min.0) * (max.1 - min.1),
             Region::Polygon { vertices } => {
                 let n = vertices.len();

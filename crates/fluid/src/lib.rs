@@ -36,4 +36,7 @@ pub use marea_kernels::KernelKind;
 pub use marea_neighbours::Periodicity;
 pub use shifting::Shifting;
 pub use state::Particles;
-pub use stepper::{Fluid, FluidError, FluidSnapshot, MAX_ATTEMPTS, StepPlan, StepReport};
+pub use stepper::{
+    Fluid, FluidError, FluidSnapshot, MAX_ATTEMPTS, StepPlan, StepReport,
+    bytes_per_particle_estimate, expected_neighbours,
+};

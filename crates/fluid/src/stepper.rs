@@ -274,22 +274,24 @@ fn fixed_bytes_per_particle(shifting: bool) -> usize {
     f64s * 8 + u32s * 4 + shift
 }
 
-impl FluidConfig {
-    /// Neighbour-list entries expected per fluid particle in the bulk: the lattice nodes
-    /// within the kernel support, π (κh/Δx)² (the skin adds about as many as the lattice's
-    /// discreteness removes: 49.7 listed for 50.0 at h/Δx = 1.33, Gaussian, κ = 3).
-    pub fn expected_neighbours(&self) -> f64 {
-        let r = self.kernel.support_over_h() * self.h / self.dx;
-        std::f64::consts::PI * r * r
-    }
+/// Neighbour-list entries expected per fluid particle in the bulk, for a kernel of support
+/// κh at h/Δx = `h_over_dx`: the lattice nodes within the support, π (κh/Δx)² (the skin
+/// adds about as many as the lattice's discreteness removes: 49.7 listed for 50.0 at
+/// h/Δx = 1.33, Gaussian, κ = 3).
+pub fn expected_neighbours(kernel: marea_kernels::KernelKind, h_over_dx: f64) -> f64 {
+    let r = kernel.support_over_h() * h_over_dx;
+    std::f64::consts::PI * r * r
+}
 
-    /// Bytes per fluid particle that a [`Fluid`] of this configuration holds once stepping
-    /// (the same count as [`Fluid::bytes_per_particle`], with [`Self::expected_neighbours`]
-    /// list entries of 4 B), for a memory estimate before the particles exist.
-    pub fn bytes_per_particle_estimate(&self) -> f64 {
-        fixed_bytes_per_particle(self.shifting.is_some()) as f64
-            + 4.0 * (self.expected_neighbours() + 1.0)
-    }
+/// Bytes per fluid particle that a stepping [`Fluid`] holds (the count of
+/// [`Fluid::bytes_per_particle`], with [`expected_neighbours`] list entries of 4 B), for a
+/// memory estimate before the particles exist; `shifting`: particle shifting is on.
+pub fn bytes_per_particle_estimate(
+    kernel: marea_kernels::KernelKind,
+    h_over_dx: f64,
+    shifting: bool,
+) -> f64 {
+    fixed_bytes_per_particle(shifting) as f64 + 4.0 * (expected_neighbours(kernel, h_over_dx) + 1.0)
 }
 
 impl Fluid {
@@ -1511,7 +1513,8 @@ mod tests {
             f.cfg.kernel = kind;
             f.cfg.h = h_over_dx * f.cfg.dx;
             f.step(f64::INFINITY).unwrap();
-            let (est, got) = (f.cfg.bytes_per_particle_estimate(), f.bytes_per_particle());
+            let est = bytes_per_particle_estimate(kind, h_over_dx, false);
+            let got = f.bytes_per_particle();
             assert!(
                 (est / got - 1.0).abs() < 0.1,
                 "{kind:?}: estimate {est} B, stepping {got} B per particle"

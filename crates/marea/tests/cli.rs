@@ -10,23 +10,21 @@ fn marea() -> Command {
     c
 }
 
-#[test]
-fn check_prints_derived_parameters() {
-    let o = marea()
-        .args([
-            "check",
-            "cases/elliptic_patch.ron",
-            "--set",
-            "resolution=20",
-        ])
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
+/// Runs `marea check ARGS…`, which must succeed, and returns its standard output.
+fn check_ok(args: &[&str]) -> String {
+    let o = marea().arg("check").args(args).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
         o.status.success(),
         "{out}{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    out
+}
+
+#[test]
+fn check_prints_derived_parameters() {
+    let out = check_ok(&["cases/elliptic_patch.ron", "--set", "resolution=20"]);
     for want in [
         "Δx",
         "5.000000e-2 m",
@@ -157,23 +155,13 @@ fn check_creates_no_output_folder() {
 /// stepping fluid, its neighbour list and the measured slack of `memory::SLACK_BYTES_PER_PARTICLE`).
 #[test]
 fn check_memory_estimate_agrees_with_the_measured_peak() {
-    let o = marea()
-        .args([
-            "check",
-            "cases/elliptic_patch.ron",
-            "--set",
-            "resolution=300",
-            "--set",
-            "output.frames=None",
-        ])
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = check_ok(&[
+        "cases/elliptic_patch.ron",
+        "--set",
+        "resolution=300",
+        "--set",
+        "output.frames=None",
+    ]);
     // "  memory      about 157.4 MB (...)" and "  peak memory 147.0 MB measured ..."
     let mb = |prefix: &str| -> f64 {
         let line = out
