@@ -31,7 +31,10 @@
 //! ```
 
 use rayon::prelude::*;
+use select::{ROW_BUF, ROW_MAX, Radius, Run, select};
 use std::fmt;
+
+mod select;
 
 /// Periodic intervals `[lo, hi)` along x and/or y (m); `None` means not periodic.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -370,6 +373,30 @@ impl CellGrid {
         self.for_each_image_of_point(px, py, x, y, radius2, |j, _, dx, dy, r2| f(j, dx, dy, r2));
     }
 
+    /// Calls `f(px, py, start, end, sx, sy, code)` for the runs of the cells around the query
+    /// point `(px, py)` (as [`CellGrid::for_each_run`]), with the point wrapped into the
+    /// periodic intervals; returns false (and calls nothing) when nothing of a grid of `n`
+    /// particles can be near it.
+    #[inline(always)]
+    fn for_each_run_of_point<F: FnMut(f64, f64, usize, usize, f64, f64, u32)>(
+        &self,
+        px: f64,
+        py: f64,
+        n: usize,
+        mut f: F,
+    ) -> bool {
+        if n == 0 {
+            return false;
+        }
+        let Some((cx, cy)) = self.cell_of_point(px, py) else {
+            return false;
+        };
+        let px = Periodicity::wrap(self.periodic.x, px);
+        let py = Periodicity::wrap(self.periodic.y, py);
+        self.for_each_run_of_cell(cx, cy, |s, e, sx, sy, code| f(px, py, s, e, sx, sy, code));
+        true
+    }
+
     #[inline(always)]
     fn for_each_image_of_point<F: FnMut(usize, u32, f64, f64, f64)>(
         &self,
@@ -607,10 +634,7 @@ impl NeighbourList {
         );
         let r2 = radius * radius;
         self.fill_rows(grid, qx.len(), |i, buf| {
-            grid.for_each_image_of_point(qx[i], qy[i], x, y, r2, |j, code, _, _, _| {
-                let j = map.map_or(j as u32, |m| m[j]);
-                buf.push(j | (code << INDEX_BITS));
-            });
+            fill_cross_row(grid, x, y, map, qx[i], qy[i], r2, buf);
         });
     }
 
@@ -789,39 +813,30 @@ fn fill_row<R: Reach>(
     i: usize,
     buf: &mut Vec<u32>,
 ) {
-    // Branch-free: every candidate is written at the row's cursor, which advances only on a
-    // hit (a branch on the distance test is mispredicted about once in four candidates). The
-    // row is assembled in `row`, one slot longer than the longest row taken this way.
-    let mut row = [0u32; ROW_MAX + 1];
+    // The row is assembled in `row` by `select` (four candidates at a time where the CPU
+    // allows), then copied; a row longer than ROW_MAX takes the branching path below.
+    let mut row = [0u32; ROW_BUF];
     let (xi, yi) = (x[i], y[i]);
     let mut k = 0usize;
     let base = reach.base(i);
     let skin = reach.skins();
     grid.for_each_run(i, |s, e, sx, sy, code| {
-        let tag = code << INDEX_BITS;
-        let (xs, ys) = (&x[s..e], &y[s..e]);
-        let mut put = |l: usize, hit: bool| {
-            let j = s + l;
-            row[k.min(ROW_MAX)] = j as u32 | tag;
-            k += (hit & (j != i)) as usize;
+        let run = Run {
+            xs: &x[s..e],
+            ys: &y[s..e],
+            sx,
+            sy,
+            start: s,
+            tag: code << INDEX_BITS,
         };
-        // Slices and zips: no bounds checks in the loop.
-        match skin {
-            None => {
-                let r2 = base * base;
-                for (l, (&xj, &yj)) in xs.iter().zip(ys).enumerate() {
-                    let (dx, dy) = (xi - (xj + sx), yi - (yj + sy));
-                    put(l, dx * dx + dy * dy < r2);
-                }
-            }
-            Some(sk) => {
-                for (l, ((&xj, &yj), &sj)) in xs.iter().zip(ys).zip(&sk[s..e]).enumerate() {
-                    let (dx, dy) = (xi - (xj + sx), yi - (yj + sy));
-                    let r = base + f64::from(sj);
-                    put(l, dx * dx + dy * dy < r * r);
-                }
-            }
-        }
+        let radius = match skin {
+            None => Radius::Uniform(base * base),
+            Some(sk) => Radius::Skinned {
+                base,
+                skin: &sk[s..e],
+            },
+        };
+        k = select(xi, yi, run, radius, i, &mut row, k);
     });
     if k <= ROW_MAX {
         buf.extend_from_slice(&row[..k]);
@@ -839,8 +854,59 @@ fn fill_row<R: Reach>(
     });
 }
 
-/// Longest row [`fill_row`] assembles branch-free (longer rows take the branching path).
-const ROW_MAX: usize = 255;
+/// Appends the row of query point `(px, py)` of a cross list (the particles of `grid`, at
+/// `x, y` in its sorted order, within `radius2`, as `map[j]` when a map is given) to `buf`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn fill_cross_row(
+    grid: &CellGrid,
+    x: &[f64],
+    y: &[f64],
+    map: Option<&[u32]>,
+    px: f64,
+    py: f64,
+    radius2: f64,
+    buf: &mut Vec<u32>,
+) {
+    let mut row = [0u32; ROW_BUF];
+    let mut k = 0usize;
+    let found = grid.for_each_run_of_point(px, py, x.len(), |qx, qy, s, e, sx, sy, code| {
+        let run = Run {
+            xs: &x[s..e],
+            ys: &y[s..e],
+            sx,
+            sy,
+            start: s,
+            tag: code << INDEX_BITS,
+        };
+        k = select(
+            qx,
+            qy,
+            run,
+            Radius::Uniform(radius2),
+            usize::MAX,
+            &mut row,
+            k,
+        );
+    });
+    if !found {
+        return;
+    }
+    if k <= ROW_MAX {
+        let entries = &mut row[..k];
+        if let Some(m) = map {
+            for en in entries.iter_mut() {
+                *en = m[(*en & INDEX_MASK) as usize] | (*en & !INDEX_MASK);
+            }
+        }
+        buf.extend_from_slice(entries);
+        return;
+    }
+    grid.for_each_image_of_point(px, py, x, y, radius2, |j, code, _, _, _| {
+        let j = map.map_or(j as u32, |m| m[j]);
+        buf.push(j | (code << INDEX_BITS));
+    });
+}
 
 #[cfg(test)]
 mod tests {
