@@ -59,7 +59,7 @@ const EXPECTED: &[Expect] = &[
     Expect {
         file: "cfl_too_large",
         kind: "invalid",
-        field: "`numerics.cfl` = 3",
+        field: "`numerics.cfl` = 3.5",
         fix: "use 1.0 for RK4",
     },
     Expect {

@@ -164,7 +164,7 @@ impl Chart {
 
 /// The colour of the i-th computed series (the reference is drawn in black).
 pub fn palette(i: usize) -> RGBColor {
-    const P: [RGBColor; 10] = [
+    const P: [RGBColor; 12] = [
         RGBColor(31, 119, 180),
         RGBColor(214, 39, 40),
         RGBColor(44, 160, 44),
@@ -175,6 +175,8 @@ pub fn palette(i: usize) -> RGBColor {
         RGBColor(227, 119, 194),
         RGBColor(127, 127, 127),
         RGBColor(188, 189, 34),
+        RGBColor(0, 0, 0),
+        RGBColor(0, 0, 128),
     ];
     P[i % P.len()]
 }

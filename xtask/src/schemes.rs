@@ -90,6 +90,19 @@ pub const CFL2_STEP_START: Scheme = Scheme {
     description: "RK4 at CFL 2 with the density gradient of the δ-term once per step",
 };
 
+/// RK4 at CFL 3 with [`STEP_START`]: the Gaussian kernel of the thesis at 1.5× the step of
+/// [`CFL2_STEP_START`], below RK4's measured limit on the dam break's impact (stable at 3.2,
+/// unstable at 3.5; docs/LIMITS.md).
+pub const CFL3_STEP_START: Scheme = Scheme {
+    suffix: "cfl3_step_start",
+    sets: &[
+        ("numerics.cfl", "3.0"),
+        ("numerics.density_gradient", "StepStart"),
+    ],
+    label: "Gaussian at CFL 3, gradient once per step",
+    description: "RK4 at CFL 3 with the density gradient of the δ-term once per step",
+};
+
 /// [`FAST`] at CFL 2: every option that cuts the cost at once (Wendland C2 h/Δx = 1.5, the
 /// density gradient once per step, RK4 at CFL 2).
 pub const FAST_CFL2: Scheme = Scheme {
@@ -106,12 +119,13 @@ pub const FAST_CFL2: Scheme = Scheme {
 };
 
 /// The options beside the default, in the order their variants are registered (and drawn).
-pub const OPTIONS: [&Scheme; 6] = [
+pub const OPTIONS: [&Scheme; 7] = [
     &STEP_START,
     &WENDLAND,
     &FAST,
     &CFL2,
     &CFL2_STEP_START,
+    &CFL3_STEP_START,
     &FAST_CFL2,
 ];
 
@@ -477,6 +491,7 @@ mod tests {
                 "dam_break_koshizuka_fast",
                 "dam_break_koshizuka_cfl2",
                 "dam_break_koshizuka_cfl2_step_start",
+                "dam_break_koshizuka_cfl3_step_start",
                 "dam_break_koshizuka_fast_cfl2",
                 "dam_break_koshizuka",
             ]
@@ -508,21 +523,35 @@ mod tests {
             "dam_break_koshizuka",
             "standing_wave",
         ];
+        // At 32 divisions the step of CFL 3 stays within the case files' output intervals.
         for file in files {
-            let base = CaseSim::start(file, 16).unwrap();
+            let base = CaseSim::start(file, 32).unwrap();
             let b = base.fluid().config().clone();
             assert_eq!(b.kernel, KernelKind::Gaussian, "{file}");
             assert!((b.h / b.dx - 1.33).abs() < 1e-9, "{file}");
             assert_eq!(b.cfl, 1.0, "{file}: CFL 2 is twice the file's");
             assert_eq!(b.density_gradient, DensityGradient::EveryStage, "{file}");
             for scheme in OPTIONS {
-                let s = CaseSim::start_with(file, 16, scheme.sets).unwrap();
+                let s = CaseSim::start_with(file, 32, scheme.sets).unwrap();
                 let c = s.fluid().config();
                 let wendland = scheme.sets.contains(&("numerics.kernel", "WendlandC2"));
                 // What each option sets (its `sets` must reach the fluid's configuration).
-                let step_start =
-                    [&STEP_START, &FAST, &CFL2_STEP_START, &FAST_CFL2].contains(&scheme);
+                let step_start = [
+                    &STEP_START,
+                    &FAST,
+                    &CFL2_STEP_START,
+                    &CFL3_STEP_START,
+                    &FAST_CFL2,
+                ]
+                .contains(&scheme);
                 let cfl2 = [&CFL2, &CFL2_STEP_START, &FAST_CFL2].contains(&scheme);
+                let cfl = if scheme == &CFL3_STEP_START {
+                    3.0
+                } else if cfl2 {
+                    2.0
+                } else {
+                    1.0
+                };
                 let what = format!("{file} {}", scheme.suffix);
                 assert_eq!(
                     c.kernel,
@@ -535,7 +564,7 @@ mod tests {
                 );
                 let hdx = if wendland { 1.5 } else { 1.33 };
                 assert!((c.h / c.dx - hdx).abs() < 1e-9, "{what}");
-                assert_eq!(c.cfl, if cfl2 { 2.0 } else { 1.0 }, "{what}");
+                assert_eq!(c.cfl, cfl, "{what}");
                 assert_eq!(
                     c.density_gradient,
                     if step_start {

@@ -91,13 +91,16 @@ impl Case {
                 "use 0.1 (the δ-SPH default) or 0.0 to disable the density diffusion",
             ));
         }
-        if !(n.cfl > 0.0 && n.cfl <= 2.0) {
+        // RK4 with the Gaussian kernel at h/Δx = 1.33 ran the dam break's impact stably at
+        // CFL 3.2 and blew up at 3.5 (docs/LIMITS.md): 3 leaves a margin.
+        if !(n.cfl > 0.0 && n.cfl <= 3.0) {
             return Err(invalid(
                 o,
                 "numerics.cfl",
                 n.cfl,
-                "the Courant number must lie in (0, 2]",
-                "use 1.0 for RK4",
+                "the Courant number must lie in (0, 3] (RK4's measured stable limit is about \
+                 3.2; docs/LIMITS.md)",
+                "use 1.0 for RK4, as the thesis does (up to 3 for speed, at a cost in accuracy)",
             ));
         }
         if let Some(c0) = n.c0

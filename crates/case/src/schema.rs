@@ -129,7 +129,8 @@ pub struct Numerics {
     pub h_over_dx: f64,
     /// δ coefficient of the density diffusion (0.1 usual; 0 disables).
     pub delta: f64,
-    /// Courant number of the acoustic limit Δt = CFL h/(c0 + U_max).
+    /// Courant number of the acoustic limit Δt = CFL h/(c0 + U_max) (SPEC §3); in (0, 3]:
+    /// 1 is the thesis' value, RK4 stays stable to about 3.2 (docs/LIMITS.md).
     pub cfl: f64,
     /// Time integrator.
     pub integrator: IntegratorChoice,

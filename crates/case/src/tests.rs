@@ -265,7 +265,7 @@ fn value_checks_name_field_value_and_fix() {
         ),
         ("delta: 0.1", "delta: -0.1", "numerics.delta", "0.1"),
         ("cfl: 1.0", "cfl: 0.0", "numerics.cfl", "1.0 for RK4"),
-        ("cfl: 1.0", "cfl: 2.5", "numerics.cfl", "1.0 for RK4"),
+        ("cfl: 1.0", "cfl: 3.5", "numerics.cfl", "1.0 for RK4"),
         ("c0: None", "c0: Some(-5.0)", "numerics.c0", "c0: None"),
         (
             "u_max: Some(100.0)",

@@ -49,7 +49,8 @@ const KOSHIZUKA_FRONT_AT_100: &[(&str, &str)] = &[(
     "front_rms_t3",
     "at a/Δx = 100 (20 000 particles) the front RMS over T ≤ 3 is 0.1701 with the default \
      scheme, the same before and after issue 14's speed work (commit 846b5b4: 0.17007; now \
-     0.17007), 0.1701 with StepStart or CFL 2, 0.1724 with Wendland C2 h/Δx = 1.5 and 0.1723 \
+     0.17007), 0.1701 with StepStart, CFL 2 or CFL 3 + StepStart, 0.1724 with Wendland C2 \
+     h/Δx = 1.5 and 0.1723 \
      with Wendland, StepStart and CFL 2 together; at 50 it is 0.1642 (0.1697 with \
      Wendland, either), at 25 0.1537. The toe runs ahead of Martin & Moyce as the peers' \
      does (0.156–0.163 for them at 20 000) and the RMS grows with resolution: cause open \
@@ -91,7 +92,8 @@ pub const DAM_BREAK_KOSHIZUKA: DamBreakTall = DamBreakTall {
 
 /// The speed scene under each scheme option of [`schemes::OPTIONS`] (issue 14 item 5):
 /// `dam_break_koshizuka_step_start`, `_wendland`, `_fast` (Wendland + StepStart), `_cfl2`,
-/// `_cfl2_step_start` and `_fast_cfl2` (all three), full tier only, registered before
+/// `_cfl2_step_start`, `_cfl3_step_start` and `_fast_cfl2` (all three), full tier only,
+/// registered before
 /// [`DAM_BREAK_KOSHIZUKA`], which draws them in its speed plot.
 pub static KOSHIZUKA_VARIANTS: LazyLock<Vec<Variant>> =
     LazyLock::new(|| schemes::variants(&DAM_BREAK_KOSHIZUKA));
@@ -505,7 +507,6 @@ impl DamBreakTall {
         );
         // The RMS spans 0.14–0.17: a linear axis reads better than a log one.
         c.log_y = false;
-        c.y_range = None;
         c.legend = Legend::LowerRight;
         let offset = curves.len();
         for (k, peer) in self.peers.iter().enumerate() {
@@ -516,6 +517,19 @@ impl DamBreakTall {
                 .collect();
             c = c.with(peer.name, pts, plot::palette(offset + k), Style::LinePoints);
         }
+        // Every point (marea's and the peers') in the upper part, the legend (one line per
+        // scheme and peer) below them.
+        let (lo, hi) = c
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
+                (l.min(y), h.max(y))
+            });
+        c.y_range = (lo < hi).then(|| {
+            let span = hi - lo;
+            (lo - 1.4 * span, hi + 0.1 * span)
+        });
         let file = format!("{}_speed.png", self.id);
         plot::draw(&dir.join(&file), &c)?;
         Ok(Some(Plot {

@@ -676,7 +676,8 @@ const GAUSSIAN_UNDEFINED_FIT: &[(&str, &str)] = &[(
     "decay_rate_rel_error",
     "as `standing_wave` (its ledger: the fit undefined, 4νk² the large-Re limit): at \
      H/Δx = 50 StepStart, CFL 2 and CFL 2 + StepStart give the default's energy history to \
-     three digits: E_M negative from n = 9, −0.91 % of E_M(0) at the end (at rest −0.58 %), \
+     three digits (CFL 3 + StepStart gives CFL 2 + StepStart's early decay rate to five, \
+     1.24795 s⁻¹): E_M negative from n = 9, −0.91 % of E_M(0) at the end (at rest −0.58 %), \
      early fit (E_M ≥ 5 %, n ≤ 6) +6.5 % against the linearised Navier–Stokes rate, so the \
      fit is NaN; H/Δx = 100 not run yet for these options",
 )];
