@@ -543,6 +543,17 @@ impl Case {
                 warnings.push(format!("`{field}` = {}: {problem}; {fix}", short(interval)));
             }
         }
+        // RK4's stable Courant number depends on the kernel (docs/LIMITS.md): on the peers'
+        // dam break the Gaussian at h/Δx = 1.33 ran to CFL 3.2 (the cap of 3 is its), Wendland
+        // C2 at h/Δx = 1.5 to 2.5 and blew up at 2.7 in the first 40 steps.
+        if self.numerics.kernel == crate::schema::Kernel::WendlandC2 && self.numerics.cfl > 2.5 {
+            warnings.push(format!(
+                "`numerics.cfl` = {}: above 2.5, the largest Courant number at which RK4 with \
+                 the Wendland C2 kernel stayed stable on the dam break (it blew up at 2.7; \
+                 docs/LIMITS.md); use at most 2.5 with WendlandC2",
+                self.numerics.cfl
+            ));
+        }
         let derived = Derived {
             dx,
             h,

@@ -54,6 +54,26 @@ fn every_case_file_loads_and_builds() {
     assert!(n >= 3, "found only {n} case files");
 }
 
+/// Above CFL 2.5 the Wendland kernel gets a warning naming the field (RK4 blew up at 2.7
+/// with it); the Gaussian does not, up to the cap of 3.
+#[test]
+fn wendland_above_its_stable_courant_number_is_warned() {
+    let mut c = load("elliptic_patch.ron");
+    c.set("numerics.cfl", "2.8").unwrap();
+    assert!(c.derived().unwrap().warnings.is_empty(), "Gaussian at 2.8");
+    c.set("numerics.kernel", "WendlandC2").unwrap();
+    c.set("numerics.h_over_dx", "1.5").unwrap();
+    let w = c.derived().unwrap().warnings;
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("`numerics.cfl` = 2.8") && w[0].contains("at most 2.5"),
+        "{}",
+        w[0]
+    );
+    c.set("numerics.cfl", "2.5").unwrap();
+    assert!(c.derived().unwrap().warnings.is_empty());
+}
+
 #[test]
 fn elliptic_patch_derived() {
     let c = load("elliptic_patch.ron");
