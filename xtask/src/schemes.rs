@@ -511,7 +511,12 @@ mod tests {
         for o in OPTIONS {
             let id = format!("standing_wave_{}", o.suffix);
             assert_eq!(known(&id), ["decay_rate_rel_error"], "{id}");
-            assert!(known(&format!("taylor_green_{}", o.suffix)).is_empty());
+            let tg = known(&format!("taylor_green_{}", o.suffix));
+            if *o == CFL3_STEP_START {
+                assert_eq!(tg, ["decay_rate_rel_error"]);
+            } else {
+                assert!(tg.is_empty(), "taylor_green_{}", o.suffix);
+            }
         }
     }
 

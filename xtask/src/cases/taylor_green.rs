@@ -170,7 +170,27 @@ impl SchemeCase for TaylorGreen {
     fn speed_metric(&self) -> (&'static str, &'static str) {
         ("decay_rate_rel_error", "E_K decay-rate error (relative)")
     }
+
+    fn scheme_known_failures(&self, scheme: &Scheme) -> &'static [(&'static str, &'static str)] {
+        if scheme == &schemes::CFL3_STEP_START {
+            CFL3_DECAY
+        } else {
+            &[]
+        }
+    }
 }
+
+/// RK4 at CFL 3 misses the decay-rate gate at L/Δx = 100 (first full-tier run of the
+/// variant, 2026-12-21).
+const CFL3_DECAY: &[(&str, &str)] = &[(
+    "decay_rate_rel_error",
+    "at CFL 3 with the gradient once per step the E_K decay rate is 2.30 % off at L/Δx = 100 \
+     (gate 2 %), against 0.56 % at CFL 2 with the gradient once per step (3.4 % / 7.8 % at 25 / \
+     50, against 2.0 % / 3.3 %): the larger step costs accuracy here, not on the dam-break \
+     front or the elliptic patch. Cause not measured; RK4 damps the modes near its stability \
+     limit strongly (|R(iθ)| = 0.51 at θ = 2.5 against 0.80 at 1.9), the likely source of \
+     the extra decay.",
+)];
 
 #[cfg(test)]
 mod tests {
