@@ -679,7 +679,8 @@ const GAUSSIAN_UNDEFINED_FIT: &[(&str, &str)] = &[(
      three digits (CFL 3 + StepStart gives CFL 2 + StepStart's early decay rate to five, \
      1.24795 s⁻¹): E_M negative from n = 9, −0.91 % of E_M(0) at the end (at rest −0.58 %), \
      early fit (E_M ≥ 5 %, n ≤ 6) +6.5 % against the linearised Navier–Stokes rate, so the \
-     fit is NaN; H/Δx = 100 not run yet for these options",
+     fit is NaN; at H/Δx = 100 only CFL 3 + StepStart has run: fit NaN too, early decay \
+     1.2272 s⁻¹ (+4.7 % against the linearised Navier–Stokes 1.1723 s⁻¹)",
 )];
 
 /// The Wendland options lose more energy than the default (first full-tier run of the
