@@ -375,8 +375,8 @@ impl CellGrid {
 
     /// Calls `f(px, py, start, end, sx, sy, code)` for the runs of the cells around the query
     /// point `(px, py)` (as [`CellGrid::for_each_run`]), with the point wrapped into the
-    /// periodic intervals; returns false (and calls nothing) when nothing of a grid of `n`
-    /// particles can be near it.
+    /// periodic intervals; calls nothing when nothing of a grid of `n` particles can be near
+    /// it.
     #[inline(always)]
     fn for_each_run_of_point<F: FnMut(f64, f64, usize, usize, f64, f64, u32)>(
         &self,
@@ -384,17 +384,16 @@ impl CellGrid {
         py: f64,
         n: usize,
         mut f: F,
-    ) -> bool {
+    ) {
         if n == 0 {
-            return false;
+            return;
         }
         let Some((cx, cy)) = self.cell_of_point(px, py) else {
-            return false;
+            return;
         };
         let px = Periodicity::wrap(self.periodic.x, px);
         let py = Periodicity::wrap(self.periodic.y, py);
         self.for_each_run_of_cell(cx, cy, |s, e, sx, sy, code| f(px, py, s, e, sx, sy, code));
-        true
     }
 
     #[inline(always)]
@@ -407,15 +406,7 @@ impl CellGrid {
         radius2: f64,
         mut f: F,
     ) {
-        if x.is_empty() {
-            return;
-        }
-        let Some((cx, cy)) = self.cell_of_point(px, py) else {
-            return;
-        };
-        let px = Periodicity::wrap(self.periodic.x, px);
-        let py = Periodicity::wrap(self.periodic.y, py);
-        self.for_each_run_of_cell(cx, cy, |s, e, sx, sy, code| {
+        self.for_each_run_of_point(px, py, x.len(), |px, py, s, e, sx, sy, code| {
             for j in s..e {
                 let dx = px - (x[j] + sx);
                 let dy = py - (y[j] + sy);
@@ -821,14 +812,7 @@ fn fill_row<R: Reach>(
     let base = reach.base(i);
     let skin = reach.skins();
     grid.for_each_run(i, |s, e, sx, sy, code| {
-        let run = Run {
-            xs: &x[s..e],
-            ys: &y[s..e],
-            sx,
-            sy,
-            start: s,
-            tag: code << INDEX_BITS,
-        };
+        let run = Run::of(x, y, s..e, sx, sy, code << INDEX_BITS);
         let radius = match skin {
             None => Radius::Uniform(base * base),
             Some(sk) => Radius::Skinned {
@@ -870,15 +854,8 @@ fn fill_cross_row(
 ) {
     let mut row = [0u32; ROW_BUF];
     let mut k = 0usize;
-    let found = grid.for_each_run_of_point(px, py, x.len(), |qx, qy, s, e, sx, sy, code| {
-        let run = Run {
-            xs: &x[s..e],
-            ys: &y[s..e],
-            sx,
-            sy,
-            start: s,
-            tag: code << INDEX_BITS,
-        };
+    grid.for_each_run_of_point(px, py, x.len(), |qx, qy, s, e, sx, sy, code| {
+        let run = Run::of(x, y, s..e, sx, sy, code << INDEX_BITS);
         k = select(
             qx,
             qy,
@@ -889,9 +866,6 @@ fn fill_cross_row(
             k,
         );
     });
-    if !found {
-        return;
-    }
     if k <= ROW_MAX {
         let entries = &mut row[..k];
         if let Some(m) = map {

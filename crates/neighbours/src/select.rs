@@ -48,6 +48,29 @@ pub(crate) struct Run<'a> {
     pub tag: u32,
 }
 
+impl<'a> Run<'a> {
+    /// The run of grid indices `range` of the positions `x, y` (sorted order), with its
+    /// periodic shifts and image tag.
+    #[inline(always)]
+    pub fn of(
+        x: &'a [f64],
+        y: &'a [f64],
+        range: std::ops::Range<usize>,
+        sx: f64,
+        sy: f64,
+        tag: u32,
+    ) -> Self {
+        Run {
+            xs: &x[range.clone()],
+            ys: &y[range.clone()],
+            sx,
+            sy,
+            start: range.start,
+            tag,
+        }
+    }
+}
+
 /// Appends to `row` at cursor `k` the entries `(start + l) | tag` of the candidates l of
 /// `run` within `radius` of `(xi, yi)`, except grid index `exclude` (the querying particle
 /// itself; `usize::MAX` for a query point), and returns the new cursor. Entries are written
