@@ -27,4 +27,14 @@ fn main() {
         pairs,
         f.bytes_per_particle()
     );
+    // A checksum of the state, to compare builds and code paths.
+    let p = f.particles();
+    let ek: f64 = (0..p.len())
+        .map(|i| p.u[i] * p.u[i] + p.v[i] * p.v[i])
+        .sum();
+    let rho: f64 = p.rho.iter().sum();
+    println!(
+        "checksum: Σ|u|² = {ek:.15e}, Σρ = {rho:.15e}, u_0 = {:.17e}, ρ_0 = {:.17e}",
+        p.u[0], p.rho[0]
+    );
 }
