@@ -13,6 +13,9 @@
 //! The lead of the plain max x over that front is reported (`splash_lead_over_a`) to show
 //! how much the filter matters. The experiment ran ahead of a gate opening in 3D with wall
 //! friction; peers (DualSPHysics, PySPH, SPHinXsys) run ahead of it by 14–16 % RMS over T ≤ 3.
+//! Their figures in issue 14's table were measured with the front as the largest x of the
+//! fluid (no toe filter, no half spacing); `front_rms_t3_max_x` is marea's RMS with that
+//! definition, reported beside the gated `front_rms_t3` for a like-for-like comparison.
 
 use crate::harness::capped;
 use crate::metric::{Bound, Metric};
@@ -270,6 +273,14 @@ impl SchemeCase for DamBreakTall {
             .collect();
         let (rms3, bias3) = reference::rms_relative_deviation(&sim_early, &early);
         let (rms_all, bias_all) = reference::rms_relative_deviation(&z, &exp);
+        // Issue 14's definition, with which its table measured the peers: the largest x of
+        // the fluid (no toe filter, no half spacing), for a like-for-like comparison.
+        let max_x_early: Vec<(f64, f64)> = z_all
+            .iter()
+            .filter(|p| p.0 <= T_EARLY + 0.5 * DT_STAR)
+            .map(|p| (p.0, p.1 - 0.5 * s.dx / a))
+            .collect();
+        let (rms_max_x, _) = reference::rms_relative_deviation(&max_x_early, &early);
         let covered = exp
             .iter()
             .filter(|p| {
@@ -301,6 +312,7 @@ impl SchemeCase for DamBreakTall {
             Metric::gated("front_rms_t3", rms3, None, Some(RMS_GATE), Bound::Below, ""),
             Metric::report("front_bias_t3", bias3, None, ""),
             Metric::report("front_rms_all", rms_all, None, ""),
+            Metric::report("front_rms_t3_max_x", rms_max_x, None, ""),
             Metric::report("front_bias_all", bias_all, None, ""),
             Metric::report("experiment_points_compared_all", covered as f64, None, ""),
             Metric::report("splash_lead_over_a_t3", splash, None, ""),
