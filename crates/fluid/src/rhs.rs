@@ -511,11 +511,8 @@ pub struct ParticlePowers {
 ///
 /// Ghosts (when given) enter every sum as neighbours (SPEC §4 item 5), with their
 /// divergence velocity in the continuity and energy-compression sums and their viscous
-/// velocity in the viscous sums (De Leffe et al. 2011). With `pre`, the fluid neighbours'
-/// sums `[div, diff, ax, ay, vx, vy, vdiss, _]` are those given (the pair-once pass has
-/// summed them, [`pair_once_block`]) instead of summed here.
+/// velocity in the viscous sums (De Leffe et al. 2011).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool>(
     i: usize,
     s: &[StageParticle],
@@ -524,7 +521,6 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
     k: &K,
     c: &RhsConstants,
     wide: Option<Avx2>,
-    pre: Option<&[f64; 8]>,
 ) -> ParticleRates {
     let pi = s[i];
     let (ui, vi, rho_i) = (pi.u, pi.v, pi.rho);
@@ -539,18 +535,12 @@ pub fn rates_at<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bo
         gx: pi.gx,
         gy: pi.gy,
     };
-    let fluid = match pre {
-        Some(p) => std::array::from_fn(|q| p[q]),
-        None => {
-            for b in blocks(nl.row(i), nl, s, pi.x, pi.y, wide) {
-                rates_block::<K, VISC, DELTA>(&mut acc, &b, &me, k, c);
-            }
-            acc.map(hsum)
-        }
-    };
+    for b in blocks(nl.row(i), nl, s, pi.x, pi.y, wide) {
+        rates_block::<K, VISC, DELTA>(&mut acc, &b, &me, k, c);
+    }
     // The fluid–fluid parts, for the powers.
-    let [div_f, _, ax_f, ay_f, vx_f, vy_f, _] = fluid;
-    let [mut div, mut diff, mut ax, mut ay, mut vx, mut vy, mut vdiss] = fluid;
+    let [div_f, _, ax_f, ay_f, vx_f, vy_f, _] = acc.map(hsum);
+    let [mut div, mut diff, mut ax, mut ay, mut vx, mut vy, mut vdiss] = acc.map(hsum);
     let mut ghost = [0.0; 5];
     if let Some(g) = ghosts {
         let mut ga = [[0.0; LANES]; 7];
@@ -615,9 +605,6 @@ pub struct Rates {
     pub de: Vec<f64>,
     /// Per-particle powers, filled only when [`evaluate`] is asked for energy (else empty).
     pub power: Vec<ParticlePowers>,
-    /// Scratch of the pair-once pass: each particle's fluid–fluid sums (empty unless that
-    /// pass runs, [`pair_once`]).
-    pair: Vec<[f64; 8]>,
 }
 
 impl Rates {
@@ -724,27 +711,20 @@ fn run<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool>(
         assert_eq!(out.power.len(), s.len(), "Rates::resize(n, true) first");
     }
     let isa = Isa::detect();
-    let once = pair_once() && s.len() > 1;
-    if once {
-        out.pair.resize(s.len(), [0.0; 8]);
-        pair_once_pass::<K, VISC, DELTA>(s, nl, k, c, &mut out.pair);
-    }
-    let Rates {
-        drho,
-        du,
-        dv,
-        de,
-        power,
-        pair,
-    } = out;
     let task = RatesTask::<K, VISC, DELTA, ENERGY> {
         s,
         nl,
         ghosts,
         k,
         c,
-        pre: once.then_some(&pair[..]),
     };
+    let Rates {
+        drho,
+        du,
+        dv,
+        de,
+        power,
+    } = out;
     // Without energy the power array is not sized: its chunks are empty.
     let power: &mut [ParticlePowers] = if ENERGY { power } else { &mut [] };
     let Some((g, l)) = ghosts.zip(loads) else {
@@ -862,8 +842,6 @@ struct RatesTask<'a, K, const VISC: bool, const DELTA: bool, const ENERGY: bool>
     ghosts: Option<GhostPairs<'a>>,
     k: &'a K,
     c: &'a RhsConstants,
-    /// The fluid–fluid sums of the pair-once pass, if it ran.
-    pre: Option<&'a [[f64; 8]]>,
 }
 
 impl<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool> PerParticle
@@ -872,260 +850,6 @@ impl<K: Kernel, const VISC: bool, const DELTA: bool, const ENERGY: bool> PerPart
     type Out = ParticleRates;
     #[inline(always)]
     fn run(&self, i: usize, wide: Option<Avx2>) -> ParticleRates {
-        rates_at::<K, VISC, DELTA, ENERGY>(
-            i,
-            self.s,
-            self.nl,
-            self.ghosts,
-            self.k,
-            self.c,
-            wide,
-            self.pre.map(|p| &p[i]),
-        )
-    }
-}
-
-/// Whether the rates pass evaluates each fluid–fluid pair once ([`pair_once_pass`]) instead
-/// of once from each side: `MAREA_PAIRS=once` (read once per process; an experiment of
-/// issue 14 item 4, off by default until measured).
-pub fn pair_once() -> bool {
-    use std::sync::OnceLock;
-    #[cfg(test)]
-    if let Some(v) = PAIR_ONCE_TEST.with(std::cell::Cell::get) {
-        return v;
-    }
-    static ONCE: OnceLock<bool> = OnceLock::new();
-    *ONCE.get_or_init(|| std::env::var("MAREA_PAIRS").is_ok_and(|v| v == "once"))
-}
-
-#[cfg(test)]
-thread_local! {
-    /// Tests choose the path on their own thread (the rates pass decides on the caller's).
-    pub(crate) static PAIR_ONCE_TEST: std::cell::Cell<Option<bool>> =
-        const { std::cell::Cell::new(None) };
-}
-
-/// Smallest block of the pair-once pass (particles), so that a block is worth a task.
-const PAIR_BLOCK_MIN: usize = 256;
-
-/// The accumulators a block of the pair-once pass writes: particles `start ..` in `main`,
-/// then (for the last block, whose partners wrap round to the first particles) `0 ..` in
-/// `wrap`. Each holds a particle's fluid–fluid sums `[div, diff, ax, ay, vx, vy, vdiss, 0]`
-/// (those of [`rates_at`]).
-pub struct PairWindow<'w> {
-    start: usize,
-    n: usize,
-    main: &'w mut [[f64; 8]],
-    wrap: &'w mut [[f64; 8]],
-}
-
-impl PairWindow<'_> {
-    #[inline(always)]
-    fn add(&mut self, j: usize, a: [f64; 8]) {
-        let off = if j >= self.start {
-            j - self.start
-        } else {
-            j + self.n - self.start
-        };
-        let t = if off < self.main.len() {
-            &mut self.main[off]
-        } else {
-            &mut self.wrap[off - self.main.len()]
-        };
-        for (t, a) in t.iter_mut().zip(a) {
-            *t += a;
-        }
-    }
-}
-
-/// The pair-once pass as a [`PerBlock`] task: block `c` is particles `c·len .. (c+1)·len`
-/// (the last block to n).
-struct PairOnceTask<'a, K, const VISC: bool, const DELTA: bool> {
-    s: &'a [StageParticle],
-    nl: &'a NeighbourList,
-    k: &'a K,
-    c: &'a RhsConstants,
-    len: usize,
-    blocks: usize,
-}
-
-impl<K: Kernel, const VISC: bool, const DELTA: bool> crate::simd::PerBlock
-    for PairOnceTask<'_, K, VISC, DELTA>
-{
-    type Out<'w> = PairWindow<'w>;
-    #[inline(always)]
-    fn run(&self, b: usize, out: &mut PairWindow<'_>, wide: Option<Avx2>) {
-        let i0 = b * self.len;
-        let i1 = if b + 1 == self.blocks {
-            self.s.len()
-        } else {
-            i0 + self.len
-        };
-        for i in i0..i1 {
-            pair_once_particle::<K, VISC, DELTA>(i, self.s, self.nl, self.k, self.c, out, wide);
-        }
-    }
-}
-
-/// The owned pairs of particle i (see [`NeighbourList::owned`]): i's sums in lanes, added to
-/// its slot at the end, and each partner's added to the partner's slot pair by pair. Seen
-/// from j, with `r_ji = −r_ij`: `(u_i − u_j)·r_ji = (u_j − u_i)·r_ij`, `ψ_ji = −ψ_ij`,
-/// `π_ji = π_ij` and `p_j + p_i` are the same, so j's terms are i's with `F V_i` for `F V_j`
-/// and the sign of the odd ones (ψ, and the pressure and viscous forces along r) changed.
-#[inline(always)]
-fn pair_once_particle<K: Kernel, const VISC: bool, const DELTA: bool>(
-    i: usize,
-    s: &[StageParticle],
-    nl: &NeighbourList,
-    k: &K,
-    c: &RhsConstants,
-    out: &mut PairWindow<'_>,
-    wide: Option<Avx2>,
-) {
-    let pi = s[i];
-    let me = PairSelf {
-        u: pi.u,
-        v: pi.v,
-        rho: pi.rho,
-        gx: pi.gx,
-        gy: pi.gy,
-    };
-    let mut acc = [[0.0; LANES]; 7];
-    for en in nl.owned(i).chunks(LANES) {
-        let b = if en.len() == LANES {
-            StageParticle::full_block(nl, s, en, pi.x, pi.y, wide)
-        } else {
-            gather_lanes(nl, s, en, pi.x, pi.y)
-        };
-        let oj = pair_once_block::<K, VISC, DELTA>(&mut acc, &b, &me, pi.vol, k, c);
-        for (l, &e) in en.iter().enumerate() {
-            let j = (e & 0x0FFF_FFFF) as usize;
-            out.add(
-                j,
-                std::array::from_fn(|q| if q < 7 { oj[q][l] } else { 0.0 }),
-            );
-        }
-    }
-    let sums = acc.map(hsum);
-    out.add(
-        i,
-        std::array::from_fn(|q| if q < 7 { sums[q] } else { 0.0 }),
-    );
-}
-
-/// One block of owned pairs: i's terms into `acc` as [`rates_block`] sums them, and the
-/// partners' as lane arrays in the same order (lanes past the row's end hold garbage, never
-/// added).
-#[inline(always)]
-fn pair_once_block<K: Kernel, const VISC: bool, const DELTA: bool>(
-    acc: &mut [[f64; LANES]; 7],
-    b: &Block,
-    me: &PairSelf,
-    vol_i: f64,
-    k: &K,
-    c: &RhsConstants,
-) -> [[f64; LANES]; 7] {
-    let mut oj = [[0.0; LANES]; 7];
-    for l in 0..LANES {
-        let (dx, dy) = (b.dx[l], b.dy[l]);
-        let r2 = dx * dx + dy * dy;
-        let f = k.f_lane(r2);
-        let fv = f * b.vol[l];
-        let fvi = f * vol_i;
-        let ur = velocity_projection(b.u[l] - me.u, b.v[l] - me.v, dx, dy);
-        acc[0][l] += fv * ur;
-        oj[0][l] = fvi * ur;
-        let pp = pressure_pair(c, me.rho, b.rho[l]);
-        let (pdx, pdy) = (pp * dx, pp * dy);
-        acc[2][l] += pdx * fv;
-        acc[3][l] += pdy * fv;
-        oj[2][l] = -pdx * fvi;
-        oj[3][l] = -pdy * fvi;
-        if DELTA {
-            let psi = delta_psi(me.rho, b.rho[l], me.gx + b.gx[l], me.gy + b.gy[l], dx, dy);
-            acc[1][l] += psi * fv;
-            oj[1][l] = -psi * fvi;
-        }
-        if VISC {
-            // Fluid neighbours: the viscous velocity is the velocity.
-            let pi_ij = viscous_pi(ur, r2, c);
-            let (vdx, vdy, vur) = (pi_ij * dx, pi_ij * dy, pi_ij * ur);
-            acc[4][l] += vdx * fv;
-            acc[5][l] += vdy * fv;
-            acc[6][l] += vur * fv;
-            oj[4][l] = -vdx * fvi;
-            oj[5][l] = -vdy * fvi;
-            oj[6][l] = vur * fvi;
-        }
-    }
-    oj
-}
-
-/// The fluid–fluid sums of every particle (`[div, diff, ax, ay, vx, vy, vdiss, 0]` of
-/// [`rates_at`]) with each listed pair evaluated once, into `acc`.
-///
-/// The particles are cut into an even number of consecutive blocks of at least
-/// [`NeighbourList::owned_span`] particles, so that block b writes only into blocks b and
-/// b + 1 (cyclically). The even blocks run in parallel, then the odd ones: no two tasks
-/// write the same slot, and each slot receives its terms in an order fixed by the data
-/// alone, so the result is independent of the number of threads.
-fn pair_once_pass<K: Kernel, const VISC: bool, const DELTA: bool>(
-    s: &[StageParticle],
-    nl: &NeighbourList,
-    k: &K,
-    c: &RhsConstants,
-    acc: &mut [[f64; 8]],
-) {
-    let n = s.len();
-    assert!(n >= 2 && acc.len() == n);
-    acc.par_iter_mut().for_each(|a| *a = [0.0; 8]);
-    let span = nl.owned_span().max(PAIR_BLOCK_MIN).min(n / 2).max(1);
-    let blocks = (2 * (n / (2 * span))).max(2);
-    let len = n / blocks;
-    let task = PairOnceTask::<K, VISC, DELTA> {
-        s,
-        nl,
-        k,
-        c,
-        len,
-        blocks,
-    };
-    let isa = Isa::detect();
-    let run = |b: usize, start: usize, main: &mut [[f64; 8]], wrap: &mut [[f64; 8]]| {
-        let mut w = PairWindow {
-            start,
-            n,
-            main,
-            wrap,
-        };
-        isa.run_block(&task, b, &mut w);
-    };
-    // Even blocks 0, 2, …: windows of 2·len from 0, the last one (block blocks − 2) to n.
-    {
-        let cut = (blocks - 2) * len;
-        let (head, tail) = acc.split_at_mut(cut);
-        rayon::join(
-            || {
-                head.par_chunks_mut(2 * len)
-                    .enumerate()
-                    .for_each(|(m, w)| run(2 * m, 2 * m * len, w, &mut []));
-            },
-            || run(blocks - 2, cut, tail, &mut []),
-        );
-    }
-    // Odd blocks 1, 3, …: windows of 2·len from len; the last block's partners wrap round
-    // into block 0.
-    {
-        let (first, rest) = acc.split_at_mut(len);
-        let cut = (blocks - 2) * len;
-        let (mid, last) = rest.split_at_mut(cut);
-        rayon::join(
-            || {
-                mid.par_chunks_mut(2 * len)
-                    .enumerate()
-                    .for_each(|(m, w)| run(2 * m + 1, (2 * m + 1) * len, w, &mut []));
-            },
-            || run(blocks - 1, (blocks - 1) * len, last, first),
-        );
+        rates_at::<K, VISC, DELTA, ENERGY>(i, self.s, self.nl, self.ghosts, self.k, self.c, wide)
     }
 }

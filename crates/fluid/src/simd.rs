@@ -27,17 +27,6 @@ pub trait PerParticle: Sync {
     fn run(&self, i: usize, wide: Option<Avx2>) -> Self::Out;
 }
 
-/// A computation on block `c` of particles that writes into a borrowed output (the pair-once
-/// pass of [`crate::rhs`], which adds each pair's share to both of its particles), compiled
-/// once per instruction set like [`PerParticle`]. Implementations mark `run`
-/// `#[inline(always)]`.
-pub trait PerBlock: Sync {
-    /// What the block writes into.
-    type Out<'w>;
-    /// The computation for block `c`; `wide` as in [`PerParticle::run`].
-    fn run(&self, c: usize, out: &mut Self::Out<'_>, wide: Option<Avx2>);
-}
-
 /// Proof that the code holding it runs compiled with AVX2 and FMA on a CPU that has them:
 /// only [`Isa::run`]'s AVX2 path makes one.
 #[derive(Clone, Copy, Debug)]
@@ -88,18 +77,6 @@ impl Isa {
         }
         task.run(i, None)
     }
-
-    /// Runs `task` on block `c` into `out` with this instruction set.
-    #[inline(always)]
-    pub fn run_block<T: PerBlock>(self, task: &T, c: usize, out: &mut T::Out<'_>) {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2_fma {
-            // SAFETY: as in `Isa::run`: `avx2_fma` is true only on a CPU with AVX2 and FMA.
-            unsafe { run_block_avx2_fma(task, c, out) };
-            return;
-        }
-        task.run(c, out, None)
-    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -117,13 +94,6 @@ fn wide_available() -> bool {
 #[target_feature(enable = "avx2,fma")]
 fn run_avx2_fma<T: PerParticle>(task: &T, i: usize) -> T::Out {
     task.run(i, Some(Avx2(())))
-}
-
-/// `task.run(c, out)` compiled with AVX2 and FMA (see [`run_avx2_fma`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn run_block_avx2_fma<T: PerBlock>(task: &T, c: usize, out: &mut T::Out<'_>) {
-    task.run(c, out, Some(Avx2(())))
 }
 
 /// The fields of four 64-byte records of eight f64 (`crate::rhs::StageParticle`), transposed

@@ -1711,67 +1711,6 @@ mod tests {
         }
     }
 
-    /// The rates pass with each fluid–fluid pair evaluated once (`MAREA_PAIRS=once`) gives
-    /// the rates, loads and powers of the pass that evaluates it from both sides, to
-    /// round-off, on a scene with ghosts of two solids, viscosity, δ and energy accounting.
-    #[test]
-    fn the_pair_once_pass_matches_the_two_sided_pass() {
-        let run = |once: bool| {
-            crate::rhs::PAIR_ONCE_TEST.with(|c| c.set(Some(once)));
-            let mut f = lattice(20, false);
-            let mut b = Corner::new(20);
-            for i in 0..f.p.len() {
-                let (x, y) = (f.p.x[i], f.p.y[i]);
-                f.p.u[i] = 0.3 * (4.0 * y).sin();
-                f.p.v[i] = -0.2 * (3.0 * x).cos();
-                f.p.rho[i] = 1000.0 * (1.0 + 1e-3 * (7.0 * x * y).sin());
-            }
-            f.cfg.delta = 0.1;
-            f.cfg.gravity = Vector2::new(0.0, -9.81);
-            f.enable_energy();
-            for _ in 0..3 {
-                f.step_with(f64::INFINITY, Some(&mut b)).unwrap();
-            }
-            crate::rhs::PAIR_ONCE_TEST.with(|c| c.set(None));
-            f
-        };
-        let (a, b) = (run(false), run(true));
-        let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-11 * scale;
-        let (pa, pb) = (a.particles(), b.particles());
-        for i in 0..pa.len() {
-            assert!(
-                close(pa.u[i], pb.u[i], 1.0),
-                "u[{i}] {} {}",
-                pa.u[i],
-                pb.u[i]
-            );
-            assert!(close(pa.v[i], pb.v[i], 1.0), "v[{i}]");
-            assert!(close(pa.rho[i], pb.rho[i], 1000.0), "rho[{i}]");
-        }
-        assert_eq!(a.solid_loads().len(), 2);
-        for (la, lb) in a.solid_loads().iter().zip(b.solid_loads()) {
-            let (fa, fb) = (la.force(), lb.force());
-            assert!(
-                close(fa[0], fb[0], 1e2) && close(fa[1], fb[1], 1e2),
-                "{la:?} {lb:?}"
-            );
-            assert!(
-                close(la.torque_pressure, lb.torque_pressure, 1e2),
-                "{la:?} {lb:?}"
-            );
-        }
-        let (ia, ib) = (a.energy().unwrap().integrals, b.energy().unwrap().integrals);
-        for (x, y) in [
-            (ia.viscous, ib.viscous),
-            (ia.delta, ib.delta),
-            (ia.pressure_fluid, ib.pressure_fluid),
-            (ia.ghost_pressure, ib.ghost_pressure),
-        ] {
-            assert!(close(x, y, 1.0), "{ia:?} {ib:?}");
-        }
-        assert!(ia.viscous < 0.0 && ia.delta != 0.0, "{ia:?}");
-    }
-
     #[test]
     fn loads_summed_in_the_rates_pass_equal_the_pair_by_pair_loads() {
         let mut f = lattice(20, false);

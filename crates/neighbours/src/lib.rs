@@ -504,12 +504,6 @@ pub struct NeighbourList {
     /// Image shift added to x_j (index: x code) and y_j (index: y code).
     shift_x: [f64; 4],
     shift_y: [f64; 4],
-    /// Lists of the particles themselves only ([`NeighbourList::build`]): start, within its
-    /// chunk, of the entries row i *owns* (see [`NeighbourList::owned`]); empty for a cross
-    /// list.
-    owned_start: Vec<u32>,
-    /// Largest cyclic index distance `(j − i) mod n` over the owned entries (0 without).
-    owned_span: usize,
 }
 
 impl NeighbourList {
@@ -556,86 +550,6 @@ impl NeighbourList {
             "too many particles for the neighbour list"
         );
         self.fill_rows(grid, n, |i, buf| fill_row(grid, x, y, reach, i, buf));
-        self.split_owned(n);
-    }
-
-    /// Orders every row as (entries owned by the other particle, entries row i owns) and
-    /// records where the owned part starts, and the largest owned distance. The pair {i, j}
-    /// is owned by i when j lies ahead of i cyclically by less than half the particles,
-    /// `d = (j − i) mod n < n − d` (ties: the lower index), so each listed pair has exactly
-    /// one owner and the owner's partner is at most [`NeighbourList::owned_span`] ahead.
-    fn split_owned(&mut self, n: usize) {
-        self.owned_start.resize(n, 0);
-        let span = self
-            .chunks
-            .par_iter_mut()
-            .zip(self.ends.par_chunks(LIST_CHUNK))
-            .zip(self.owned_start.par_chunks_mut(LIST_CHUNK))
-            .enumerate()
-            .map(|(c, ((buf, ends), starts))| {
-                let mut span = 0usize;
-                let mut scratch = [0u32; ROW_BUF];
-                let mut s = 0usize;
-                for (l, (&e, start)) in ends.iter().zip(starts.iter_mut()).enumerate() {
-                    let i = c * LIST_CHUNK + l;
-                    let e = e as usize;
-                    let row = &mut buf[s..e];
-                    let owned = |en: u32| {
-                        let j = (en & INDEX_MASK) as usize;
-                        let d = (j + n - i) % n;
-                        2 * d < n || (2 * d == n && i < j)
-                    };
-                    let lower = if row.len() <= ROW_BUF {
-                        // Stable partition through the scratch row.
-                        let (mut a, mut b) = (0usize, row.len());
-                        for &en in row.iter() {
-                            if owned(en) {
-                                b -= 1;
-                                scratch[b] = en;
-                            } else {
-                                scratch[a] = en;
-                                a += 1;
-                            }
-                        }
-                        scratch[b..row.len()].reverse();
-                        row.copy_from_slice(&scratch[..row.len()]);
-                        a
-                    } else {
-                        row.sort_by_key(|&en| owned(en));
-                        row.iter().take_while(|&&en| !owned(en)).count()
-                    };
-                    for &en in &row[lower..] {
-                        let j = (en & INDEX_MASK) as usize;
-                        span = span.max((j + n - i) % n);
-                    }
-                    *start = (s + lower) as u32;
-                    s = e;
-                }
-                span
-            })
-            .max()
-            .unwrap_or(0);
-        self.owned_span = span;
-    }
-
-    /// The entries of row `i` that particle `i` owns (a list of the particles themselves,
-    /// [`NeighbourList::build`] or [`NeighbourList::build_skinned`]): every listed pair
-    /// {i, j} is in exactly one owned part, so a pass that evaluates each pair once and adds
-    /// its share to both particles visits the owned parts only. Empty for a cross list.
-    #[inline(always)]
-    pub fn owned(&self, i: usize) -> &[u32] {
-        if self.owned_start.len() != self.ends.len() {
-            return &[];
-        }
-        let (c, _, e) = self.span(i);
-        &self.chunks[c][self.owned_start[i] as usize..e]
-    }
-
-    /// Largest `(j − i) mod n` over the owned entries: a pass over particles in blocks of at
-    /// least this many consecutive indices writes only into its own block and the next one
-    /// (cyclically).
-    pub fn owned_span(&self) -> usize {
-        self.owned_span
     }
 
     /// Sets the image shifts of `grid`'s periodicity and fills the `n` rows, chunk by chunk
@@ -710,8 +624,6 @@ impl NeighbourList {
             "periodic query coordinates must be wrapped into [lo, hi)"
         );
         let r2 = radius * radius;
-        self.owned_start.clear();
-        self.owned_span = 0;
         self.fill_rows(grid, qx.len(), |i, buf| {
             fill_cross_row(grid, x, y, map, qx[i], qy[i], r2, buf);
         });
@@ -782,9 +694,7 @@ impl NeighbourList {
 
     /// Heap bytes held (for memory reports).
     pub fn heap_bytes(&self) -> usize {
-        4 * (self.ends.capacity()
-            + self.owned_start.capacity()
-            + self.chunks.iter().map(Vec::capacity).sum::<usize>())
+        4 * (self.ends.capacity() + self.chunks.iter().map(Vec::capacity).sum::<usize>())
     }
 
     /// Calls `f(j, dx, dy, r2)` for the listed neighbours of `i` that are within `radius2` at
