@@ -58,7 +58,11 @@ const KOSHIZUKA_FRONT_AT_100: &[(&str, &str)] = &[(
      with Wendland, StepStart and CFL 2 together; at 50 it is 0.1642 (0.1697 with \
      Wendland, either), at 25 0.1537. The toe runs ahead of Martin & Moyce as the peers' \
      does (0.156–0.163 for them at 20 000) and the RMS grows with resolution: cause open \
-     (the run-up and impact work of issue 15).",
+     (the run-up and impact work of issue 15). With issue 14's own definition of the front \
+     (the largest x of the fluid, `front_rms_t3_max_x`), with which its table measured the \
+     peers, the RMS is 0.1612 at 50 and 0.1672 at 100 (2026-12-25, CFL 3 + StepStart; \
+     the table's 0.161 / 0.167 for marea): inside the band; this gated toe front, which \
+     adds half a spacing and drops detached particles, is the stricter measure.",
 )];
 
 /// The laboratory scale of CASES.md §B (a = 2.25 in).
