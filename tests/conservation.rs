@@ -130,9 +130,14 @@ proptest! {
     }
 
     /// RK4 preserves linear invariants exactly but angular momentum (a quadratic invariant)
-    /// only to its truncation error: in free patches the largest drift over the run shrinks by
-    /// ≥ 16 when the time step is divided by 4 (fourth order gives 256), and is below 1e-9 of
-    /// Σ m |r| |u| at CFL 0.125.
+    /// only to its truncation error: in free patches the largest drift over the run is below
+    /// 1e-9 of Σ m |r| |u| at CFL 0.125, and shrinks by ≥ 16 when that time step is divided by
+    /// 4 (fourth order gives 256). The order is measured from CFL 0.125 down, not from CFL
+    /// 0.5: with the δ-term a step of half the CFL limit can still be outside the asymptotic
+    /// range (the scene saved in `proptest-regressions/conservation.txt`, δ = 0.19: drifts
+    /// 5.6e-8, 6.2e-8, 6.0e-9, 4.3e-10, 2.9e-11 at CFL 0.5, 0.25, 0.125, 0.0625, 0.03125 — a
+    /// ratio of 9.3 from 0.5 to 0.125, then 13.8 and 15.0 per halving; with δ = 0, 543 from 0.5
+    /// to 0.125).
     #[test]
     fn angular_momentum_to_time_integration_error(mut s in scene()) {
         s.periodic = false;
@@ -142,12 +147,12 @@ proptest! {
             let p = a.particles();
             (0..p.len()).map(|i| p.m[i] * p.x[i].hypot(p.y[i]) * p.u[i].hypot(p.v[i])).sum()
         };
-        let coarse = max_drift(&s, 0.5 * dt, 8, |d| d.angular_momentum);
-        let fine = max_drift(&s, 0.125 * dt, 32, |d| d.angular_momentum);
+        let coarse = max_drift(&s, 0.125 * dt, 32, |d| d.angular_momentum);
+        let fine = max_drift(&s, 0.03125 * dt, 128, |d| d.angular_momentum);
+        prop_assert!(coarse < 1e-9 * lscale, "drift {:e} of {:e}", coarse, lscale);
         // The order test only bites when the coarse drift is well above round-off.
         prop_assume!(coarse > 1e3 * 1e-14 * lscale);
         prop_assert!(fine < coarse / 16.0 + 1e-14 * lscale, "drift {:e} -> {:e}", coarse, fine);
-        prop_assert!(fine < 1e-9 * lscale, "drift {:e} of {:e}", fine, lscale);
     }
 
     /// Without δ (and walls), E_K + E_P + Σ m e is conserved up to the RK4 error (the
