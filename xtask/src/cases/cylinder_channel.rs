@@ -236,7 +236,11 @@ impl ValidationCase for CylinderChannel {
 /// 8 periods in the last 3 s), mean C_D 2.64, smoothed C_L,max 0.78 (raw lift noise up to
 /// 1.7); the shedding is there but its amplitude wanders from period to period. D/Δx = 20 not
 /// run. Those figures are from the case's old background pressure (1 Pa, twice ½ρŪ² here);
-/// the case now shifts particles instead (RE100).
+/// the case now shifts particles instead. With shifting (2026-12-25, the same command plus
+/// `--set output.frames=None`, D/Δx = 10, this case's rules applied to loads.csv): St = 0.323
+/// (+7.6 %, 8 periods in the last 3 s, their spread 2 %), smoothed C_D,max 2.97 and C_L,max
+/// 0.73, mean C_D 2.80: the street is regular, its frequency 8 % high at this resolution
+/// (not gated at 10); D/Δx = 20 (≈ 70 min) still not run.
 pub struct CylinderChannelRe100;
 
 /// Benchmark 2D-2 (Schäfer & Turek 1996, Table 4): the middles of the bounds.
