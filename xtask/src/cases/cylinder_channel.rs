@@ -18,12 +18,15 @@
 //! --only cylinder_channel`, with Fickian shifting and no background pressure): C_D 5.661
 //! (+1.46 %) at D/Δx = 10 and 5.496 (−1.50 %) at 20, energy residual 5.4e-6 and 1.7e-6, no
 //! particle inside a solid; the same run at 20 without the energy accounting (round-off
-//! apart, the same) reads 5.673 (+1.7 %): the mean is known to about ±2 %. D/Δx = 40 (≈ 1 h
-//! on 2 cores) not run. With the background pressure of 1 Pa the case had before, C_D was
+//! apart, the same) reads 5.673 (+1.7 %): the mean is known to about ±2 %. At D/Δx = 40
+//! (`MAREA_VALIDATE_MAX_DIVISIONS=40 …`, 143 284 particles, 4 565 s on 2 cores shared with
+//! another run): C_D 5.538 (−0.75 %), Δp 0.107 Pa, energy residual 5.4e-6, no particle
+//! inside a solid. With the background pressure of 1 Pa the case had before, C_D was
 //! 6.24 (+11.8 %) and 5.99 (+7.3 %), and Δp had the wrong sign (−0.17 Pa at D/Δx = 10): the
 //! background pressure's residue in the pair sums (docs/DESIGN_NOTES.md, "Background
-//! pressure and loads"). Δp now reads 0.080 / 0.096 Pa at D/Δx = 10 / 20 (benchmark 0.1175):
-//! the probes sit on the cylinder's surface, where the interpolation sees half a support.
+//! pressure and loads"). Δp now reads 0.080 / 0.096 / 0.107 Pa at D/Δx = 10 / 20 / 40
+//! (benchmark 0.1175): the probes sit on the cylinder's surface, where the interpolation sees
+//! half a support, and the reading converges towards the benchmark.
 
 use crate::curve::{mean_from, sd_from, series_end};
 use crate::metric::{Bound, Metric};
@@ -135,17 +138,6 @@ impl ValidationCase for CylinderChannel {
 
     fn error_metrics(&self) -> &'static [&'static str] {
         &["drag_rel_error"]
-    }
-
-    fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
-        &[(
-            "drag_rel_error",
-            "passes at D/Δx = 10 (+1.46 %) and 20 (−1.50 %; +1.7 % in a run differing in \
-             round-off) since the case shifts particles instead of raising the pressure by a \
-             background p_b = 1 Pa, whose residue in the pair sums gave +11.8 % and +7.3 % \
-             (docs/DESIGN_NOTES.md, \"Background pressure and loads\"); D/Δx = 40 (≈ 1 h on \
-             2 cores) not run yet, so the entry stays until it is",
-        )]
     }
 
     fn run(&self, _tier: Tier, divisions: u32) -> anyhow::Result<Run> {
