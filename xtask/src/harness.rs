@@ -254,8 +254,7 @@ pub fn validate(opts: &Options) -> anyhow::Result<Outcome> {
                 .map(|(m, r)| (m.to_string(), r.to_string()))
                 .collect(),
         };
-        // The cap applies here too, so a case that lists its full tier plainly is capped
-        // as well (`capped` is idempotent).
+        // The one place the cap applies: cases list their full tier plainly.
         let resolutions = match opts.tier {
             Tier::Full => capped(case.resolutions(opts.tier)),
             Tier::Quick => case.resolutions(opts.tier),

@@ -89,7 +89,8 @@ pub trait ValidationCase: Sync {
     fn id(&self) -> &'static str;
     /// One-line description for the report (what is compared with what).
     fn title(&self) -> &'static str;
-    /// The `divisions` to run at this tier (coarsest first).
+    /// The `divisions` to run at this tier (coarsest first); the harness caps the full tier's
+    /// by `MAREA_VALIDATE_MAX_DIVISIONS` ([`crate::harness::capped`]).
     fn resolutions(&self, tier: Tier) -> Vec<u32>;
     /// Runs the case at `divisions` and measures it. Gates depend on `tier` and `divisions`.
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run>;

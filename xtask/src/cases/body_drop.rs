@@ -169,7 +169,7 @@ impl ValidationCase for BodyDrop {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![12],
-            Tier::Full => crate::harness::capped(vec![20, 40]),
+            Tier::Full => vec![20, 40],
         }
     }
 

@@ -181,7 +181,7 @@ macro_rules! unbounded_case {
             fn resolutions(&self, tier: Tier) -> Vec<u32> {
                 match tier {
                     Tier::Quick => vec![],
-                    Tier::Full => crate::harness::capped(vec![10, 20]),
+                    Tier::Full => vec![10, 20],
                 }
             }
 

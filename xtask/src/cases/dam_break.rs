@@ -36,8 +36,6 @@ use crate::registry::{Curve, Plot, Run, Tier, ValidationCase};
 use crate::sim::CaseSim;
 use std::path::Path;
 
-use crate::harness::capped;
-
 /// The inviscid variant (the case file as it is).
 pub struct DamBreak;
 
@@ -254,7 +252,7 @@ impl ValidationCase for DamBreak {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![25],
-            Tier::Full => capped(vec![25, 50, 100]),
+            Tier::Full => vec![25, 50, 100],
         }
     }
 
@@ -288,7 +286,7 @@ impl ValidationCase for DamBreakRe1000 {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![],
-            Tier::Full => capped(vec![25, 50]),
+            Tier::Full => vec![25, 50],
         }
     }
 

@@ -102,7 +102,7 @@ impl ValidationCase for DamBreakEnergy {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![20],
-            Tier::Full => crate::harness::capped(vec![50, 100, 200]),
+            Tier::Full => vec![50, 100, 200],
         }
     }
 

@@ -17,7 +17,6 @@
 //! fluid (no toe filter, no half spacing); `front_rms_t3_max_x` is marea's RMS with that
 //! definition, reported beside the gated `front_rms_t3` for a like-for-like comparison.
 
-use crate::harness::capped;
 use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, Style};
 use crate::reference;
@@ -212,7 +211,7 @@ impl ValidationCase for DamBreakTall {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => self.quick.to_vec(),
-            Tier::Full => capped(self.full.to_vec()),
+            Tier::Full => self.full.to_vec(),
         }
     }
 

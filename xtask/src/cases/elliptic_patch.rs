@@ -19,8 +19,6 @@ use crate::sim::{CaseSim, sample_times};
 use std::path::Path;
 use std::sync::LazyLock;
 
-use crate::harness::capped;
-
 /// The elliptic-patch case (the thesis scheme of the case file).
 pub struct EllipticPatch;
 
@@ -122,7 +120,7 @@ impl ValidationCase for EllipticPatch {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![25],
-            Tier::Full => capped(vec![25, 50, 100]),
+            Tier::Full => vec![25, 50, 100],
         }
     }
 

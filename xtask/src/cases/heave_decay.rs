@@ -125,7 +125,7 @@ impl ValidationCase for HeaveDecay {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![10],
-            Tier::Full => crate::harness::capped(vec![20, 40, 80]),
+            Tier::Full => vec![20, 40, 80],
         }
     }
 

@@ -262,7 +262,7 @@ impl ValidationCase for PendulumTld {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![4],
-            Tier::Full => crate::harness::capped(vec![4, 6]),
+            Tier::Full => vec![4, 6],
         }
     }
 

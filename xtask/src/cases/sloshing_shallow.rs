@@ -47,8 +47,6 @@ use crate::sim::CaseSim;
 use std::f64::consts::PI;
 use std::path::Path;
 
-use crate::harness::capped;
-
 /// The sloshing case.
 pub struct SloshingShallow;
 
@@ -109,7 +107,7 @@ impl ValidationCase for SloshingShallow {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![4],
-            Tier::Full => capped(vec![4, 6, 10]),
+            Tier::Full => vec![4, 6, 10],
         }
     }
 

@@ -61,8 +61,6 @@ use crate::sim::{CaseSim, Sampling};
 use std::path::Path;
 use std::sync::LazyLock;
 
-use crate::harness::capped;
-
 /// The Re = 125 case (the case file).
 pub struct StandingWaveCase;
 
@@ -411,7 +409,7 @@ impl ValidationCase for StandingWaveCase {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![25],
-            Tier::Full => capped(vec![50, 100]),
+            Tier::Full => vec![50, 100],
         }
     }
 
@@ -549,7 +547,7 @@ impl ValidationCase for StandingWaveRe2000 {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![],
-            Tier::Full => capped(vec![25, 50, 100]),
+            Tier::Full => vec![25, 50, 100],
         }
     }
 

@@ -64,7 +64,6 @@
 //! resolutions) E_M/E_M(0) against e^{−4νk²t} and the linearised-NS energy.
 
 use crate::fit;
-use crate::harness::capped;
 use crate::metric::{Bound, Metric};
 use crate::plot::{self, Chart, Legend, RGBColor, Style};
 use crate::reference::StandingWave;
@@ -789,7 +788,7 @@ impl ValidationCase for StandingWaveEnergy {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![20],
-            Tier::Full => capped(vec![50, 100, 200]),
+            Tier::Full => vec![50, 100, 200],
         }
     }
 

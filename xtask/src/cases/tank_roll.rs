@@ -93,7 +93,7 @@ impl ValidationCase for TankRoll {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![10],
-            Tier::Full => crate::harness::capped(vec![6, 10, 14]),
+            Tier::Full => vec![6, 10, 14],
         }
     }
 

@@ -17,8 +17,6 @@ use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::LazyLock;
 
-use crate::harness::capped;
-
 /// The Taylor–Green case (the thesis scheme of the case file).
 pub struct TaylorGreen;
 
@@ -67,7 +65,7 @@ impl ValidationCase for TaylorGreen {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![32],
-            Tier::Full => capped(vec![25, 50, 100]),
+            Tier::Full => vec![25, 50, 100],
         }
     }
 

@@ -45,7 +45,7 @@ impl ValidationCase for WaterEntry {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![10],
-            Tier::Full => crate::harness::capped(vec![20, 40]),
+            Tier::Full => vec![20, 40],
         }
     }
 

@@ -77,7 +77,7 @@ impl ValidationCase for WavePacketBody {
     fn resolutions(&self, tier: Tier) -> Vec<u32> {
         match tier {
             Tier::Quick => vec![],
-            Tier::Full => crate::harness::capped(vec![5, 10]),
+            Tier::Full => vec![5, 10],
         }
     }
 
