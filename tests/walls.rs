@@ -496,3 +496,91 @@ fn a_lid_over_thin_walls_keeps_a_closed_tank_at_rest() {
         assert!(worst < 1e-3 * sqrt_gh, "{name}: max speed {worst} m/s");
     }
 }
+
+/// `cases/closed_tank.ron` (H = 1 m, H/Δx = 10) with WendlandC2 at h/Δx = 2, its fluid
+/// `fluid` and its solid `shape` (RON), the domain widened to `x_max`.
+fn closed_tank_of(fluid: &str, shape: &str, x_max: f64) -> Case {
+    let text = std::fs::read_to_string(workspace().join("cases/closed_tank.ron")).unwrap();
+    let text = text
+        .replace(
+            "fluid: [Rectangle(min: (0.0, 0.0), max: (2.0, 1.0))]",
+            fluid,
+        )
+        .replace(
+            "bounds: Some(((-1.2, -1.2), (3.2, 2.5)))",
+            &format!("bounds: Some(((-1.2, -1.2), ({x_max}, 2.5)))"),
+        );
+    let mut case = Case::from_ron_str(&text, "walls-test").unwrap();
+    case.set("solids.tank.shape", shape).unwrap();
+    case.set("numerics.kernel", "WendlandC2").unwrap();
+    case.set("numerics.h_over_dx", "2.0").unwrap();
+    case
+}
+
+/// The largest speed (m/s) after 5 √(H/g) up to `t_end` (s), asserting that no particle
+/// enters a wall.
+fn worst_speed_at_rest(case: Case, t_end: f64, name: &str) -> f64 {
+    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
+    let mut worst: f64 = 0.0;
+    while sim.time() < t_end - 1e-12 {
+        let t = (sim.time() + 0.5).min(t_end);
+        sim.advance_to(t).unwrap();
+        if sim.time() > 1.6 {
+            worst = worst.max(sim.fluid().max_speed());
+        }
+        let inside = sim.particles_inside_walls();
+        assert_eq!(inside, 0, "{name}, t = {}", sim.time());
+    }
+    worst
+}
+
+/// Walls at an angle to the particle lattice hold water at rest as the axis-aligned ones do
+/// (issue 15). The closed tank of `cases/closed_tank.ron` with its right wall leaning out at
+/// 60°, 45° and 30° from the floor, so that it meets the lid in an acute corner of that
+/// angle, and with 45° chamfers in both bottom corners (a face through a row of lattice
+/// nodes). WendlandC2 at h/Δx = 2, to 6 s. Measured (largest speed after 5 √(H/g), to 10 s):
+/// axis-aligned 1.1e-4 m/s; leaning walls 1.7e-4 / 1.9e-4 / 2.3e-4 m/s, chamfers 9.9e-5 m/s.
+/// Before the ghosts of an acute corner were mirrored by images (`marea_boundary::ghosts`)
+/// the leaning walls reached 4.2 m/s, 10 m/s and a blow-up (particles through the lid), and
+/// before the filler and the ghosts agreed on the nodes of a face (`Solid::holds_node`) the
+/// chamfers reached 1.1 m/s with 15 particles in the walls.
+#[test]
+fn walls_at_an_angle_to_the_lattice_hold_water_at_rest() {
+    let sqrt_gh = 9.81f64.sqrt();
+    let mut cases = Vec::new();
+    for deg in [60.0f64, 45.0, 30.0] {
+        // The wall's face: x = 2 + y cot(angle), through (2, 0).
+        let c = 1.0 / deg.to_radians().tan();
+        let far = 2.0 + 2.0 * c + 1.5;
+        let fluid = format!(
+            "fluid: [Polygon(vertices: [(0.0, 0.0), (2.0, 0.0), ({}, 1.0), (0.0, 1.0)])]",
+            2.0 + c
+        );
+        let shape = format!(
+            "Union([Rectangle(min: (-1.0, -0.8), max: ({far}, 0.0)), \
+             Rectangle(min: (-0.8, -0.8), max: (0.0, 2.0)), \
+             Rectangle(min: (-1.0, 1.0), max: ({far}, 2.0)), \
+             Polygon(vertices: [({}, -0.8), ({far}, -0.8), ({far}, 2.0), ({}, 2.0)])])",
+            2.0 - 0.8 * c,
+            2.0 + 2.0 * c
+        );
+        cases.push((
+            format!("right wall at {deg}°"),
+            closed_tank_of(&fluid, &shape, far + 0.5),
+        ));
+    }
+    let fluid = "fluid: [Rectangle(min: (0.0, 0.0), max: (2.0, 1.0))]";
+    let chamfered = "Union([Tank(inner_min: (0.0, 0.0), inner_max: (2.0, 1.5), thickness: Some(0.8)), \
+         Rectangle(min: (-1.0, 1.0), max: (3.0, 2.0)), \
+         Polygon(vertices: [(1.5, 0.0), (2.0, 0.0), (2.0, 0.5)]), \
+         Polygon(vertices: [(0.0, 0.0), (0.5, 0.0), (0.0, 0.5)])])";
+    cases.push((
+        "45° chamfers".to_string(),
+        closed_tank_of(fluid, chamfered, 3.2),
+    ));
+    for (name, case) in cases {
+        let worst = worst_speed_at_rest(case, 6.0, &name);
+        eprintln!("closed tank, {name}: max speed after 1.6 s {worst:.3e} m/s");
+        assert!(worst < 1e-3 * sqrt_gh, "{name}: max speed {worst} m/s");
+    }
+}

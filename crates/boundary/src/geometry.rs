@@ -29,6 +29,12 @@ use parry2d_f64::shape::{Ball, Polyline, PolylineFlags, SegmentPointLocation};
 
 use crate::BoundaryError;
 
+/// Distance from a solid's outline, as a fraction of the lattice spacing, within which a
+/// lattice node counts as on the outline ([`Solid::holds_node`]): far above the round-off of
+/// node coordinates (about 1e-16 of the domain's size, 1e-12 Δx for 1e4 nodes across), far
+/// below any distance the kernel resolves.
+pub const NODE_TOLERANCE: f64 = 1e-9;
+
 fn gv(p: &Point2<f64>) -> GVec {
     GVec::new(p.x, p.y)
 }
@@ -573,6 +579,17 @@ impl Solid {
     /// Whether `p` (solid frame, m) is inside the solid (boundary included).
     pub fn contains(&self, p: &Point2<f64>) -> bool {
         self.members.iter().any(|m| m.contains(p))
+    }
+
+    /// Whether the lattice node `p` (solid frame, m) of a lattice of spacing `dx` (m) belongs
+    /// to the solid: inside it, or on its outline to within [`NODE_TOLERANCE`]` · dx`. The
+    /// fluid filler and the ghost generator both ask this, so that a node on a face (a wall at
+    /// 45° to the lattice passes through a row of nodes) is a ghost of depth 0, never a fluid
+    /// particle on the wall nor a node that is neither (a hole in the lattice): whether
+    /// [`Solid::contains`] counts a point on the boundary depends on the round-off of its
+    /// coordinates.
+    pub fn holds_node(&self, p: &Point2<f64>, dx: f64) -> bool {
+        self.contains(p) || self.outline_distance_bound(p) <= NODE_TOLERANCE * dx
     }
 
     /// A lower bound of |[`Solid::signed_distance`]| at `p` (m) that is 1-Lipschitz in `p`:

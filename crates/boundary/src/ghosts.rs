@@ -24,10 +24,19 @@
 //!   ([`MirrorRule::Vertex`]), which mirrors both walls at once and lands in the fluid corner
 //!   (for fluid corners of 90° or more). The other ghosts near the corner are face-mirrored.
 //! - **Fallback** ([`MirrorRule::CornerFallback`]): whenever a face mirror lands inside the
-//!   solid (a notch or gap narrower than the ghost depth, an acute fluid wedge), the node is
-//!   replaced by the point reflection through the nearer end vertex of that edge, then the
-//!   farther one, the first that lands outside the solid; p_B becomes that vertex and n the
-//!   direction from r_s to it.
+//!   solid (an acute fluid wedge, where it lands in the other wall; a notch or gap narrower
+//!   than the ghost depth), the node is reflected on through its own nearest boundary point,
+//!   and so on (the method of images, at most six reflections) until it lands outside the
+//!   solid in space the fluid can reach: in a wedge of angle θ each reflection turns the node
+//!   by one sector θ round the apex at the same distance from it, so that it reaches the
+//!   wedge. Failing that, the point reflection through the nearer end vertex of the edge, then
+//!   the farther one, if within the ghost depth. The ghost is then mirrored through the
+//!   midpoint of r_s and r*: p_B is that midpoint and n the direction from r_s to r*, so that
+//!   the Neumann extrapolation along n stays exact for a hydrostatic field. Measured on a
+//!   closed tank whose wall meets the lid at 60°, 45° and 30° (`tests/walls.rs`): at rest
+//!   to 1.4–1.9e-4 m/s, as the axis-aligned tank; with the end vertices alone (whose
+//!   reflections, for a corner cut from a union, landed metres away) 4.2 m/s, 10 m/s and a
+//!   blow-up.
 //! - If no candidate lands outside ([`MirrorRule::Unresolved`]) the face mirror is kept and the
 //!   ghost is flagged; the later interpolation sees no fluid there and leaves it inactive.
 //! - **Faces the fluid cannot reach** ([`GhostSet::generate_reaching`], for solids that do not
@@ -159,7 +168,8 @@ pub struct Ghost {
     pub boundary: Point2<f64>,
     /// Unit normal at p_B, pointing into the fluid.
     pub normal: Vector2<f64>,
-    /// Depth d = |r_s − p_B| (m), > 0.
+    /// Depth d = |r_s − p_B| (m), ≥ 0 (0 for a node on the solid's outline, which is its
+    /// own interpolation node: [`Solid::holds_node`]).
     pub depth: f64,
     /// The rule that gave the mirror node.
     pub rule: MirrorRule,
@@ -283,13 +293,15 @@ impl GhostSet {
         // the lattice order.
         let make = |&(j, i): &(i64, i64)| -> Option<Ghost> {
             let r = lattice.node(i, j);
-            // Only nodes inside can be ghosts; `contains` is cheaper than the distance.
-            if !solid.contains(&r) {
+            // Only the solid's nodes can be ghosts, those on its outline included (depth 0,
+            // mirrored onto themselves), as the fluid filler leaves them out
+            // ([`Solid::holds_node`]).
+            if !solid.holds_node(&r, dx) {
                 return None;
             }
             let b = solid.closest_boundary_point(&r);
-            let d = -b.signed_distance;
-            if !(d > 0.0 && d <= depth) {
+            let d = (-b.signed_distance).max(0.0);
+            if d > depth {
                 return None;
             }
             if let Some(reach) = reachable
@@ -311,21 +323,27 @@ impl GhostSet {
             };
             if !outside(&ghost.mirror) {
                 ghost.rule = MirrorRule::Unresolved;
-                let mut ends = solid.feature_vertices(b.member, b.feature);
-                ends.sort_by(|a, c| (a - r).norm().total_cmp(&(c - r).norm()));
-                for v in ends {
-                    let star = Point2::from(2.0 * v.coords - r.coords);
-                    if outside(&star) {
-                        let dv = (v - r).norm();
-                        ghost = Ghost {
-                            position: r,
-                            mirror: star,
-                            boundary: v,
-                            normal: (v - r) / dv,
-                            depth: dv,
-                            rule: MirrorRule::CornerFallback,
-                        };
-                        break;
+                // A node lands when it is outside the solid and the fluid can be there: the
+                // reach is asked half a Δx on along the last reflection's direction `n`, so
+                // that a node on a wet face (a 45° wall through the lattice) counts.
+                let lands = |q: &Point2<f64>, n: &Vector2<f64>| {
+                    outside(q) && reachable.is_none_or(|f| f(&(q + n * (0.5 * dx))))
+                };
+                if let Some(star) = unfold(solid, ghost.mirror, &lands) {
+                    ghost = through_midpoint(r, star, MirrorRule::CornerFallback);
+                } else {
+                    // The point reflection through an end vertex of the edge within the
+                    // ghost depth (the vertices of a union's member can lie far from the
+                    // union's boundary: those are not candidates).
+                    let mut ends = solid.feature_vertices(b.member, b.feature);
+                    ends.retain(|v| (v - r).norm() <= depth);
+                    ends.sort_by(|a, c| (a - r).norm().total_cmp(&(c - r).norm()));
+                    for v in ends {
+                        let star = Point2::from(2.0 * v.coords - r.coords);
+                        if lands(&star, &((star - r) / (star - r).norm())) {
+                            ghost = through_midpoint(r, star, MirrorRule::CornerFallback);
+                            break;
+                        }
                     }
                 }
             }
@@ -440,6 +458,50 @@ impl GhostSet {
             c[*r as usize] += 1;
         }
         c
+    }
+}
+
+/// Most reflections [`unfold`] tries before it gives up.
+const MAX_UNFOLDS: usize = 6;
+
+/// The node of a ghost whose face mirror `first` landed in the solid, by the method of
+/// images: `first` is reflected through its own nearest boundary point, and that image
+/// through its own, until one `lands` (outside the solid, in reachable space; asked with the
+/// unit normal into the fluid at the last reflection's boundary point). In a fluid
+/// wedge of angle θ each reflection moves the image one sector of angle θ round the apex, at
+/// the same distance from it, so that the images of a ghost deep in the other wall of an acute
+/// corner (θ < 90°) reach the wedge; across a notch narrower than the ghost depth they step
+/// between the two walls. `None` after [`MAX_UNFOLDS`] reflections.
+fn unfold(
+    solid: &Solid,
+    first: Point2<f64>,
+    lands: &dyn Fn(&Point2<f64>, &Vector2<f64>) -> bool,
+) -> Option<Point2<f64>> {
+    let mut q = first;
+    for _ in 0..MAX_UNFOLDS {
+        let b = solid.closest_boundary_point(&q);
+        q = Point2::from(2.0 * b.point.coords - q.coords);
+        if lands(&q, &b.normal) {
+            return Some(q);
+        }
+    }
+    None
+}
+
+/// The ghost at `r` with the interpolation node `star`, mirrored through their midpoint: p_B
+/// the midpoint, n the unit vector from `r` to `star`, d half their distance, so that
+/// r_s − r* = −2 d n holds and the Neumann extrapolation along n is exact for a hydrostatic
+/// field (for a point reflection through a vertex the midpoint is the vertex).
+fn through_midpoint(r: Point2<f64>, star: Point2<f64>, rule: MirrorRule) -> Ghost {
+    let half = 0.5 * (star - r);
+    let d = half.norm();
+    Ghost {
+        position: r,
+        mirror: star,
+        boundary: r + half,
+        normal: half / d,
+        depth: d,
+        rule,
     }
 }
 

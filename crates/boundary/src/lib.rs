@@ -39,7 +39,7 @@ pub mod wavemaker;
 
 pub use error::BoundaryError;
 pub use fields::{GhostFields, GhostState, MirrorParams, WallMotion};
-pub use geometry::{BoundaryPoint, Feature, Solid};
+pub use geometry::{BoundaryPoint, Feature, NODE_TOLERANCE, Solid};
 pub use ghosts::{Ghost, GhostSet, Lattice, MirrorRule};
 pub use interpolation::{Interpolated, InterpolationParams, Method, MlsAccumulator};
 pub use mirror::{DivergenceMirror, SlipCondition};

@@ -216,10 +216,10 @@ fn wide_keel_notch_mirrors_into_the_notch() {
 }
 
 /// A notch narrower than the ghost depth (1.5 Δx wide): face mirrors across the notch land in
-/// the opposite wall and the fallback (point reflection through the edge's end vertex) puts
-/// them in the fluid; the ghosts in the quadrants of the notch's ceiling corners cannot be
-/// mirrored into the fluid at all (both walls and the ceiling are within their reach) and are
-/// flagged unresolved.
+/// the opposite wall, and the fallback reflects them on (the method of images: across the
+/// other wall, round the ceiling corners) until they land in the fluid. Every ghost gets a
+/// node in the fluid, near it: before the images (the point reflection through the edge's end
+/// vertices alone), the ghosts in the quadrants of the ceiling corners were left unresolved.
 #[test]
 fn narrow_keel_notch_uses_the_corner_fallback() {
     let w = 1.5 * DX;
@@ -228,16 +228,51 @@ fn narrow_keel_notch_uses_the_corner_fallback() {
     let g = GhostSet::generate_on(&solid, &lattice, DEPTH).unwrap();
     let [_, _, fallback, unresolved] = g.rule_counts();
     assert!(fallback > 0, "no fallback in the notch");
-    assert!(unresolved > 0);
-    let ceiling = -0.1 + 3.0 * DX;
+    assert_eq!(unresolved, 0);
     for s in g.iter() {
-        if s.rule == MirrorRule::Unresolved {
-            // Only around the notch's ceiling corners.
-            assert!((s.boundary.x.abs() - w / 2.0).abs() < 1e-15, "{s:?}");
-            assert_eq!(s.boundary.y, ceiling, "{s:?}");
-        } else {
-            assert!(!solid.contains(&s.mirror), "{s:?}");
-            assert!(((s.mirror - s.boundary).norm() - s.depth).abs() < 1e-12 * DX);
+        assert!(!solid.contains(&s.mirror), "{s:?}");
+        assert!(((s.mirror - s.boundary).norm() - s.depth).abs() < 1e-12 * DX);
+        assert!(
+            ((s.position - s.mirror) + 2.0 * s.depth * s.normal).norm() < 1e-12 * DX,
+            "{s:?}"
+        );
+        assert!((s.mirror - s.position).norm() <= 4.0 * DEPTH, "{s:?}");
+    }
+}
+
+/// An acute fluid wedge (a floor and a wall leaning over it at 60°, 45° and 30°, one solid):
+/// the ghosts under the floor near the apex mirror into the other wall and those in the wall
+/// into the floor. Their images reach the wedge: no ghost unresolved, every node in the fluid
+/// and within a few depths of its ghost. Before the images the fallback reflected through
+/// the end vertices of the edge, which for a wedge cut from a union can lie metres away.
+#[test]
+fn acute_wedges_get_every_ghost_a_node_in_the_fluid() {
+    for deg in [60.0f64, 45.0, 30.0] {
+        let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+        let l = 0.3;
+        // The fluid is the wedge between the floor y = 0 (x > 0) and the ray at `deg`; the
+        // solid is a union: the floor slab and the wall beyond the ray.
+        let floor = Solid::rectangle(p(-0.1, -0.1), p(0.5, 0.0)).unwrap();
+        let wall = Solid::polygon(&[
+            p(0.0, 0.0),
+            p(l * c, l * s),
+            p(l * c - 0.1 * s, l * s + 0.1 * c),
+            p(-0.1 * s, 0.1 * c),
+            p(-0.1, -0.1),
+        ])
+        .unwrap();
+        let solid = Solid::union([floor, wall]).unwrap();
+        let lattice = Lattice::new(p(0.0013, 0.0007), DX).unwrap();
+        let g = GhostSet::generate_on(&solid, &lattice, DEPTH).unwrap();
+        let [_, _, fallback, unresolved] = g.rule_counts();
+        assert!(fallback > 0, "{deg}°: no fallback at the apex");
+        assert_eq!(unresolved, 0, "{deg}°");
+        for gh in g.iter() {
+            assert!(!solid.contains(&gh.mirror), "{deg}°: {gh:?}");
+            assert!(
+                (gh.mirror - gh.position).norm() <= 4.0 * DEPTH,
+                "{deg}°: node far from its ghost {gh:?}"
+            );
         }
     }
 }
@@ -453,4 +488,41 @@ fn ghosts_are_mirrored_only_through_reachable_faces() {
     let top = at(&reach, -0.25, 1.15);
     assert!((bottom.mirror.x - top.mirror.x).abs() < 1e-9);
     assert!((bottom.mirror.y - (1.0 - top.mirror.y)).abs() < 1e-9);
+}
+
+/// A face at 45° to the lattice passes through a row of nodes. Whether `contains` counts such
+/// a node depends on round-off; `holds_node` counts it, and the ghost generator makes it a
+/// ghost of depth 0, its own interpolation node, so that the fluid filler (which leaves out
+/// the nodes `holds_node` claims) and the ghosts tile the lattice without a hole or a fluid
+/// particle on the wall. Before, on the two faces of one tank, one row of such nodes became
+/// fluid particles on the face and the other a hole in the lattice (measured: 1.1 m/s in a
+/// tank at rest, tests/walls.rs).
+#[test]
+fn nodes_on_a_face_are_ghosts_of_depth_zero() {
+    // The triangle under the line x − y = 0.5: the nodes ((i + 1/2) Δx, (j + 1/2) Δx) of a
+    // lattice at the origin lie on it for i − j = 50.
+    let solid = Solid::polygon(&[p(0.5, 0.0), p(1.0, 0.0), p(1.0, 0.5)]).unwrap();
+    let lattice = Lattice::new(p(0.0, 0.0), DX).unwrap();
+    let g = GhostSet::generate_on(&solid, &lattice, DEPTH).unwrap();
+    let mut on_face = 0;
+    for j in 0..50 {
+        let i = j + 50;
+        let r = lattice.node(i, j);
+        assert!(solid.holds_node(&r, DX), "{r:?}");
+        let k = g
+            .iter()
+            .position(|s| (s.position - r).norm() < 1e-12)
+            .unwrap_or_else(|| panic!("the node {r:?} on the face is no ghost"));
+        let s = g.get(k);
+        assert!(
+            s.depth < 1e-9 * DX && (s.mirror - r).norm() < 1e-9 * DX,
+            "{s:?}"
+        );
+        on_face += 1;
+    }
+    assert_eq!(on_face, 50);
+    // The next nodes on the fluid side are not the solid's.
+    for j in 0..50 {
+        assert!(!solid.holds_node(&lattice.node(j + 49, j), DX));
+    }
 }

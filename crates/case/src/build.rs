@@ -268,7 +268,7 @@ impl Case {
                 }
                 // Nodes inside a solid hold its ghosts, not fluid.
                 let p = nalgebra::Point2::new(x, y);
-                let solid = solids.iter().position(|s| s.solid.contains(&p));
+                let solid = solids.iter().position(|s| s.solid.holds_node(&p, dx));
                 for (k, r) in self.fluid.iter().enumerate() {
                     if r.contains(x, y) {
                         match solid {

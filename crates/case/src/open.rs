@@ -277,7 +277,7 @@ impl Case {
                     if level.is_some_and(|l| p.y >= l) {
                         continue;
                     }
-                    if solids.iter().any(|b| b.solid.contains(&p)) {
+                    if solids.iter().any(|b| b.solid.holds_node(&p, dx)) {
                         continue;
                     }
                     nodes.push(p);
