@@ -584,3 +584,97 @@ fn walls_at_an_angle_to_the_lattice_hold_water_at_rest() {
         assert!(worst < 1e-3 * sqrt_gh, "{name}: max speed {worst} m/s");
     }
 }
+
+/// `cases/wave_flap.ron` cut to a flume 1 m long (H/Δx = 20, no damping zone, no wall
+/// contact) with the flap's motion `motion` (RON).
+fn short_flume(motion: &str) -> Case {
+    let text = std::fs::read_to_string(workspace().join("cases/wave_flap.ron")).unwrap();
+    let mut text = text.replace(
+        "motion: WaveMaker(kind: Flap(hinge: (0.0, 0.0)), height: 0.0496, period: 1.2, depth: 0.4, ramp: 2.4),",
+        &format!("motion: {motion},"),
+    );
+    for (from, to) in [
+        (
+            "fluid: [Rectangle(min: (0.0, 0.0), max: (10.0, 0.4))]",
+            "fluid: [Rectangle(min: (0.0, 0.0), max: (1.0, 0.4))]",
+        ),
+        (
+            "Tank(inner_min: (-0.6, 0.0), inner_max: (10.0, 0.8))",
+            "Tank(inner_min: (-0.6, 0.0), inner_max: (1.0, 0.8))",
+        ),
+        (
+            "damping_zones: [(start: 8.0, end: 10.0, strength: 20.0)],",
+            "",
+        ),
+        (
+            "bounds: Some(((-1.0, -0.5), (10.6, 1.5)))",
+            "bounds: Some(((-1.0, -0.5), (1.6, 1.5)))",
+        ),
+        ("wall_contact: true,", "wall_contact: false,"),
+        (
+            "(name: \"P_far\", at: (3.0, 0.0)),",
+            "(name: \"P_far\", at: (0.6, 0.0)),",
+        ),
+        ("(name: \"G1\", x: 1.0, y_range: (0.0, 0.8)),", ""),
+        ("(name: \"G2\", x: 2.0, y_range: (0.0, 0.8)),", ""),
+        ("(name: \"G3\", x: 3.0, y_range: (0.0, 0.8)),", ""),
+    ] {
+        assert!(text.contains(from), "wave_flap.ron changed: {from}");
+        text = text.replace(from, to);
+    }
+    Case::from_ron_str(&text, "walls-test").unwrap()
+}
+
+/// The probes' pressures (Pa) averaged over `[from, to]` (s), sampled every 0.01 s, and the
+/// largest speed (m/s) over the run.
+fn probe_means(case: Case, from: f64, to: f64) -> (Vec<f64>, f64) {
+    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
+    let (mut sum, mut n, mut speed) = (Vec::new(), 0.0, 0.0f64);
+    while sim.time() < to - 1e-12 {
+        sim.advance_to((sim.time() + 0.01).min(to)).unwrap();
+        speed = speed.max(sim.fluid().max_speed());
+        assert_eq!(sim.particles_inside_walls(), 0, "t = {}", sim.time());
+        if sim.time() >= from - 1e-12 {
+            let p = sim.probe_pressures();
+            sum.resize(p.len(), 0.0);
+            for (s, v) in sum.iter_mut().zip(&p) {
+                *s += v;
+            }
+            n += 1.0;
+        }
+    }
+    (sum.iter().map(|s| s / n).collect(), speed)
+}
+
+/// A moving solid sees a still one where they meet (issue 15: "a paddle beside a floor").
+/// The flap of `cases/wave_flap.ron`, hinged at the floor, held still by a motion law that
+/// does not move it (`Formula` of zeros: a moving solid to the ghosts, which place it at
+/// every stage) must leave the water as the same flap declared `Fixed` does. Probes beside
+/// the hinge on the flap (0, 0.06) m and on the floor (0.06, 0) m and on the floor away from
+/// it, averaged over t ∈ [1, 1.5] s. Measured (H/Δx = 20): identical to the printed digits;
+/// before the ghosts of moving solids saw the other solids (`Walls::meet`), the floor probe
+/// beside the hinge read 4.7 % low and the flap's 0.9 % (the floor's ghosts under the flap
+/// and the flap's under the floor mirrored into each other and stayed inactive).
+#[test]
+fn a_moving_solid_beside_a_still_one_sees_it() {
+    let (fixed, v_fixed) = probe_means(short_flume("Fixed"), 1.0, 1.5);
+    let (held, v_held) = probe_means(
+        short_flume("Formula(x: \"0\", y: \"0\", theta: \"0\", centre: Some((0.0, 0.0)))"),
+        1.0,
+        1.5,
+    );
+    eprintln!(
+        "probes (flap, floor by the hinge, floor away), fixed {fixed:.1?} Pa, max speed \
+         {v_fixed:.3e} m/s; held by a law {held:.1?} Pa, {v_held:.3e} m/s"
+    );
+    for (k, (a, b)) in fixed.iter().zip(&held).enumerate() {
+        assert!(
+            (a - b).abs() <= 2e-3 * a.abs(),
+            "probe {k}: fixed {a} Pa, held {b} Pa"
+        );
+    }
+    assert!(
+        (v_fixed - v_held).abs() <= 0.1 * v_fixed,
+        "{v_fixed} {v_held}"
+    );
+}

@@ -77,6 +77,47 @@ pub struct Walls {
     still_nodes: std::collections::HashSet<(i64, i64)>,
     /// The indices of the solids in `still`.
     still_solids: Vec<usize>,
+    /// Where a moving solid meets another, at the last placement ([`Walls::meet`]).
+    meetings: Meetings,
+}
+
+/// The ghosts of solids that meet while one of them moves (a flap hinged at a floor, a paddle
+/// beside it), at the last placement: the set-up's rules see each solid alone when it moves
+/// (module [`crate::ghosts`], "Faces the fluid cannot reach" is for still solids).
+#[derive(Clone, Debug, Default)]
+struct Meetings {
+    /// Per ghost: inside another solid that keeps its own ghosts there (a still one, or a
+    /// moving one added earlier), so inactive: that solid's ghosts fill the space once.
+    covered: Vec<bool>,
+    /// Per ghost: the node, mirror centre, normal and Γ_s* that replace the set-up's where
+    /// the node lies within a kernel support of another solid (`None`: the set-up's).
+    node: Vec<Option<Meeting>>,
+    /// Whether some node was moved by images at the last placement.
+    imaged: bool,
+    /// The ghosts whose position or node was within two kernel supports of another solid
+    /// at the last full scan: the only ones the placements until the next scan examine.
+    candidates: Vec<usize>,
+    /// Placements since the last full scan, and its time (s).
+    age: usize,
+    scanned_at: f64,
+}
+
+/// Placements between two full scans of [`Walls::meet`]. A solid moves by less than
+/// CFL·h·|u|/c0 per stage, a small part of a kernel support, so a ghost farther than two
+/// supports from another solid at a scan cannot come within one before the next.
+const MEET_SCAN_EVERY: usize = 8;
+
+/// One ghost's mirror data where solids meet, in the fluid frame.
+#[derive(Clone, Copy, Debug)]
+struct Meeting {
+    /// Offset r_s − r* (m).
+    offset: Vector2<f64>,
+    /// Mirror centre p_B (m).
+    boundary: Point2<f64>,
+    /// Unit normal into the fluid.
+    normal: Vector2<f64>,
+    /// Γ_s* over the ghosts of every solid.
+    gamma: f64,
 }
 
 impl Walls {
@@ -96,6 +137,237 @@ impl Walls {
             still: [Vec::new(), Vec::new()],
             still_nodes: Default::default(),
             still_solids: Vec::new(),
+            meetings: Meetings::default(),
+        }
+    }
+
+    /// Whether solids can meet while moving: two or more solids, one of them moving.
+    fn may_meet(&self) -> bool {
+        self.solids.len() > 1 && self.solids.iter().any(|s| s.motion.moves_geometry())
+    }
+
+    /// Where a moving solid meets another at time `t` (the ghosts placed at `t` by
+    /// [`GhostBoundary::place`]; `node_x`, `node_y` its nodes, rewritten where moved). For
+    /// each pair of solids of which one moves (pairs of still solids are settled at set-up):
+    /// - a ghost inside the other solid is *covered* (inactive) when that solid is still or
+    ///   was added earlier: the space both hold is filled once, by the other's ghosts;
+    /// - a node inside another solid (a flap's face mirror near its hinge lands in the floor)
+    ///   is moved by the method of images: reflected through that solid's nearest boundary
+    ///   point, and on, until it is outside every solid (as [`GhostSet::generate_reaching`]
+    ///   does within one solid); the ghost is then mirrored through the midpoint of r_s and
+    ///   r* (n from r_s to r*, exact for a hydrostatic field). With no image outside after
+    ///   six reflections the ghost is covered;
+    /// - a node within a kernel support of another solid takes Γ_s* over the (uncovered)
+    ///   ghosts of every solid, so that at a hinge both walls count as solid.
+    ///
+    /// Reflection through a surface is continuous in the node's position, so moved nodes
+    /// move continuously with the solids.
+    fn meet(&mut self, t: f64, node_x: &mut [f64], node_y: &mut [f64]) {
+        const MAX_IMAGES: usize = 6;
+        let n = self.owner.len();
+        let frames = self.frames_at(t);
+        let support = self.kernel.support_over_h() * self.h;
+        let tol = crate::NODE_TOLERANCE * self.dx;
+        let moving: Vec<bool> = self
+            .solids
+            .iter()
+            .map(|s| s.motion.moves_geometry())
+            .collect();
+        // World bounding boxes, grown by a support.
+        let boxes: Vec<(Point2<f64>, Point2<f64>)> = self
+            .solids
+            .iter()
+            .zip(&frames)
+            .map(|(s, f)| {
+                let (lo, hi) = s.solid.bounds();
+                let corners = [
+                    Point2::new(lo.x, lo.y),
+                    Point2::new(hi.x, lo.y),
+                    Point2::new(lo.x, hi.y),
+                    Point2::new(hi.x, hi.y),
+                ]
+                .map(|c| f * c);
+                let mut a = Point2::new(f64::INFINITY, f64::INFINITY);
+                let mut b = Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+                for c in corners {
+                    a = a.inf(&c);
+                    b = b.sup(&c);
+                }
+                (a.map(|v| v - support), b.map(|v| v + support))
+            })
+            .collect();
+        let in_box = |a: usize, r: &Point2<f64>| {
+            let (lo, hi) = &boxes[a];
+            r.x >= lo.x && r.x <= hi.x && r.y >= lo.y && r.y <= hi.y
+        };
+        let solids = &self.solids;
+        let local = |a: usize, r: &Point2<f64>| frames[a].inverse_transform_point(r);
+        // Strictly inside solid a (by more than the node tolerance).
+        let inside = |a: usize, r: &Point2<f64>| {
+            in_box(a, r) && {
+                let q = local(a, r);
+                solids[a].solid.contains(&q) && solids[a].solid.signed_distance(&q) < -tol
+            }
+        };
+        let world = |kg: usize| {
+            let b = self.owner[kg] as usize;
+            let gh = &solids[b].ghosts;
+            let l = kg - self.start[b];
+            let f = &frames[b];
+            (
+                b,
+                f * Point2::new(gh.x[l], gh.y[l]),
+                f * Point2::new(gh.mirror_x[l], gh.mirror_y[l]),
+            )
+        };
+        let m = &self.meetings;
+        let rescan = m.candidates.is_empty() && m.age == 0
+            || m.age >= MEET_SCAN_EVERY
+            || t < m.scanned_at
+            || m.covered.len() != n;
+        let candidates: Vec<usize> = if rescan {
+            (0..n)
+                .into_par_iter()
+                .filter(|&kg| {
+                    let (b, p, q) = world(kg);
+                    (0..solids.len()).any(|a| {
+                        a != b
+                            && (moving[a] || moving[b])
+                            && [p, q].iter().any(|r| {
+                                in_box(a, r)
+                                    && solids[a].solid.outline_distance_bound(&local(a, r))
+                                        <= 2.0 * support
+                            })
+                    })
+                })
+                .collect()
+        } else {
+            m.candidates.clone()
+        };
+        // Per candidate: covered, and (node, mirror centre, normal, moved by images).
+        type Met = (Point2<f64>, Point2<f64>, Vector2<f64>, bool);
+        let results: Vec<(bool, Option<Met>)> = candidates
+            .par_iter()
+            .map(|&kg| {
+                let b = self.owner[kg] as usize;
+                let gh = &solids[b].ghosts;
+                let l = kg - self.start[b];
+                let f = &frames[b];
+                let p = f * Point2::new(gh.x[l], gh.y[l]);
+                let pairs = |a: usize| a != b && (moving[a] || moving[b]);
+                let covered = (0..solids.len()).any(|a| {
+                    pairs(a)
+                        && (!moving[a] || a < b)
+                        && in_box(a, &p)
+                        && solids[a].solid.holds_node(&local(a, &p), self.dx)
+                });
+                if covered {
+                    return (true, None);
+                }
+                let mut q = f * Point2::new(gh.mirror_x[l], gh.mirror_y[l]);
+                let mut imaged = false;
+                for _ in 0..=MAX_IMAGES {
+                    let hit = (0..solids.len())
+                        .find(|&a| (pairs(a) || (imaged && a == b)) && inside(a, &q));
+                    let Some(a) = hit else { break };
+                    if imaged && (q - p).norm() > 4.0 * support {
+                        break;
+                    }
+                    let bp = solids[a].solid.closest_boundary_point(&local(a, &q));
+                    q = Point2::from(2.0 * (frames[a] * bp.point).coords - q.coords);
+                    imaged = true;
+                }
+                if imaged && (0..solids.len()).any(|a| inside(a, &q)) {
+                    return (true, None);
+                }
+                let near = imaged
+                    || (0..solids.len()).any(|a| {
+                        pairs(a)
+                            && in_box(a, &q)
+                            && solids[a].solid.signed_distance(&local(a, &q)) < support
+                    });
+                if !near {
+                    return (false, None);
+                }
+                if imaged {
+                    let mid = p + 0.5 * (q - p);
+                    (false, Some((q, mid, (q - p).normalize(), true)))
+                } else {
+                    let pb = f * Point2::new(gh.boundary_x[l], gh.boundary_y[l]);
+                    let nn = f.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]);
+                    (false, Some((q, pb, nn, false)))
+                }
+            })
+            .collect();
+        let mut covered = vec![false; n];
+        for (&kg, r) in candidates.iter().zip(&results) {
+            covered[kg] = r.0;
+        }
+        // Γ_s* of the met nodes over the uncovered ghosts of every solid near them.
+        let met: Vec<usize> = (0..candidates.len())
+            .filter(|&i| results[i].1.is_some())
+            .collect();
+        let (mx, my): (Vec<f64>, Vec<f64>) = met
+            .iter()
+            .map(|&i| {
+                let q = results[i].1.unwrap().0;
+                (q.x, q.y)
+            })
+            .unzip();
+        let lo = Point2::new(
+            mx.iter().copied().fold(f64::INFINITY, f64::min) - support,
+            my.iter().copied().fold(f64::INFINITY, f64::min) - support,
+        );
+        let hi = Point2::new(
+            mx.iter().copied().fold(f64::NEG_INFINITY, f64::max) + support,
+            my.iter().copied().fold(f64::NEG_INFINITY, f64::max) + support,
+        );
+        let (mut sx, mut sy) = (Vec::new(), Vec::new());
+        for (kg, &c) in covered.iter().enumerate() {
+            if !c {
+                let (_, p, _) = world(kg);
+                if p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y {
+                    sx.push(p.x);
+                    sy.push(p.y);
+                }
+            }
+        }
+        let gamma = with_kernel!(self.kernel, self.h, |k| presence_at(
+            [&sx, &sy],
+            self.dx * self.dx,
+            &mx,
+            &my,
+            k
+        ));
+        let points: Vec<(usize, Point2<f64>)> = met
+            .iter()
+            .map(|&i| (candidates[i], world(candidates[i]).1))
+            .collect();
+        let m = &mut self.meetings;
+        m.covered = covered;
+        m.node.clear();
+        m.node.resize(n, None);
+        m.imaged = false;
+        if rescan {
+            m.candidates = candidates.clone();
+            m.age = 0;
+            m.scanned_at = t;
+        }
+        m.age += 1;
+        for (k, &i) in met.iter().enumerate() {
+            let (q, boundary, normal, imaged) = results[i].1.unwrap();
+            let (kg, p) = points[k];
+            m.node[kg] = Some(Meeting {
+                offset: p - q,
+                boundary,
+                normal,
+                gamma: gamma[k],
+            });
+            if imaged {
+                m.imaged = true;
+                node_x[kg] = Periodicity::wrap(self.periodic.x, q.x);
+                node_y[kg] = Periodicity::wrap(self.periodic.y, q.y);
+            }
         }
     }
 
@@ -420,7 +692,11 @@ impl Walls {
             let l = kg - self.start[b];
             let gh = &s.ghosts;
             let (frame, kin, centre) = &states[b];
-            let pb = frame * Point2::new(gh.boundary_x[l], gh.boundary_y[l]);
+            let met = self.meetings.node.get(kg).copied().flatten();
+            let pb = met.map_or_else(
+                || frame * Point2::new(gh.boundary_x[l], gh.boundary_y[l]),
+                |m| m.boundary,
+            );
             let (ub, ab) = s.motion.surface_motion(t, kin, *centre, pb);
             let inactive = |g: &mut GhostParticle| {
                 g.rho = rho0;
@@ -432,6 +708,10 @@ impl Walls {
                 g.gx = 0.0;
                 g.gy = 0.0;
             };
+            if self.meetings.covered.get(kg) == Some(&true) {
+                inactive(g);
+                return;
+            }
             let [nx, ny] = view.node(kg);
             let buffers = open.filter(|o| o.near_buffers(nx, ny, k.support()));
             if !view.has_fluid_near_node(kg) && buffers.is_none() {
@@ -447,9 +727,15 @@ impl Walls {
                     acc.add_offset(dx, dy, vol, &[p, u, v, 0.0]);
                 });
             }
-            let offset =
-                frame.rotation * Vector2::new(gh.x[l] - gh.mirror_x[l], gh.y[l] - gh.mirror_y[l]);
-            let normal = frame.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]);
+            let (offset, normal, gamma_solid) = match met {
+                Some(m) => (m.offset, m.normal, m.gamma),
+                None => (
+                    frame.rotation
+                        * Vector2::new(gh.x[l] - gh.mirror_x[l], gh.y[l] - gh.mirror_y[l]),
+                    frame.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]),
+                    s.gamma_solid[l],
+                ),
+            };
             let params = MirrorParams {
                 slip: s.slip,
                 divergence: s.divergence,
@@ -459,7 +745,7 @@ impl Walls {
                 &acc,
                 offset,
                 normal,
-                s.gamma_solid[l],
+                gamma_solid,
                 WallMotion {
                     velocity: ub,
                     acceleration: ab,
@@ -522,6 +808,9 @@ impl GhostBoundary for Walls {
                     *ny = Periodicity::wrap(per.y, q.y);
                 });
         }
+        if self.may_meet() {
+            self.meet(t, node_x, node_y);
+        }
     }
 
     fn max_speed(&self, t: f64, dt: f64) -> f64 {
@@ -541,8 +830,14 @@ impl GhostBoundary for Walls {
                 Motion::Fixed | Motion::Sliding { .. } => {}
             }
         }
-        // Sampled at three instants: a margin for the variation within the step.
-        1.25 * v
+        // Sampled at three instants: a margin for the variation within the step. A node moved
+        // by images ([`Walls::meet`]) moves with the surfaces it is reflected through, up to
+        // about three times as fast.
+        if self.meetings.imaged {
+            3.75 * v
+        } else {
+            1.25 * v
+        }
     }
 
     fn fields(&mut self, view: &StageView<'_>, ghosts: &mut [GhostParticle]) {
