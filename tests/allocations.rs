@@ -66,3 +66,32 @@ fn an_open_channel_step_allocates_nothing_in_steady_state() {
         "{n} allocations over {steps} steps of the open channel"
     );
 }
+
+/// A moving solid beside a still one (the flap of `cases/wave_flap.ron`, hinged at the
+/// tank's floor, rolling): the ghosts of the two are reconciled at every stage
+/// (`marea_boundary::Walls`, where solids meet), with buffers kept between placements, so a
+/// step allocates nothing once they have grown.
+#[test]
+fn a_flap_beside_a_floor_allocates_nothing_in_steady_state() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/wave_flap.ron");
+    let mut case = Case::load(path).unwrap();
+    for (k, v) in [("resolution", "6"), ("end_time", "100")] {
+        case.set(k, v).unwrap();
+    }
+    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    let steps = 100;
+    let n = pool.install(|| {
+        // Past the wave maker's ramp (2.4 s): the flap rolls at its full stroke.
+        while sim.time() < 3.0 {
+            sim.step().unwrap();
+        }
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        ALLOCATIONS.load(Ordering::Relaxed) - before
+    });
+    println!("{n} allocations over {steps} steps");
+    assert_eq!(n, 0, "{n} allocations over {steps} steps of the flap");
+}

@@ -94,12 +94,33 @@ struct Meetings {
     node: Vec<Option<Meeting>>,
     /// Whether some node was moved by images at the last placement.
     imaged: bool,
-    /// The ghosts whose position or node was within two kernel supports of another solid
-    /// at the last full scan: the only ones the placements until the next scan examine.
-    candidates: Vec<usize>,
     /// Placements since the last full scan, and its time (s).
     age: usize,
     scanned_at: f64,
+    /// Buffers of [`Walls::meet`], kept between placements.
+    scratch: MeetScratch,
+}
+
+/// A met ghost's node, mirror centre, normal and whether images moved the node.
+type Met = (Point2<f64>, Point2<f64>, Vector2<f64>, bool);
+
+/// The working arrays of [`Walls::meet`].
+#[derive(Clone, Debug, Default)]
+struct MeetScratch {
+    frames: Vec<Isometry2<f64>>,
+    moving: Vec<bool>,
+    boxes: Vec<(Point2<f64>, Point2<f64>)>,
+    flag: Vec<bool>,
+    /// The ghosts whose position or node was within two kernel supports of another solid at
+    /// the last full scan: the only ones the placements until the next scan examine.
+    candidates: Vec<usize>,
+    /// Per candidate: covered, and where met, [`Met`].
+    results: Vec<(bool, Option<Met>)>,
+    met: Vec<usize>,
+    sx: Vec<f64>,
+    sy: Vec<f64>,
+    gamma: Vec<f64>,
+    grid: crate::search::PointGrid,
 }
 
 /// Placements between two full scans of [`Walls::meet`]. A solid moves by less than
@@ -165,20 +186,20 @@ impl Walls {
     fn meet(&mut self, t: f64, node_x: &mut [f64], node_y: &mut [f64]) {
         const MAX_IMAGES: usize = 6;
         let n = self.owner.len();
-        let frames = self.frames_at(t);
         let support = self.kernel.support_over_h() * self.h;
         let tol = crate::NODE_TOLERANCE * self.dx;
-        let moving: Vec<bool> = self
-            .solids
-            .iter()
-            .map(|s| s.motion.moves_geometry())
-            .collect();
+        // The buffers are kept between placements: nothing is allocated once they have grown.
+        let mut w = std::mem::take(&mut self.meetings.scratch);
+        w.frames.clear();
+        w.frames
+            .extend(self.solids.iter().map(|s| s.motion.state(t).0));
+        w.moving.clear();
+        w.moving
+            .extend(self.solids.iter().map(|s| s.motion.moves_geometry()));
         // World bounding boxes, grown by a support.
-        let boxes: Vec<(Point2<f64>, Point2<f64>)> = self
-            .solids
-            .iter()
-            .zip(&frames)
-            .map(|(s, f)| {
+        w.boxes.clear();
+        w.boxes
+            .extend(self.solids.iter().zip(&w.frames).map(|(s, f)| {
                 let (lo, hi) = s.solid.bounds();
                 let corners = [
                     Point2::new(lo.x, lo.y),
@@ -194,8 +215,8 @@ impl Walls {
                     b = b.sup(&c);
                 }
                 (a.map(|v| v - support), b.map(|v| v + support))
-            })
-            .collect();
+            }));
+        let (frames, moving, boxes) = (&w.frames, &w.moving, &w.boxes);
         let in_box = |a: usize, r: &Point2<f64>| {
             let (lo, hi) = &boxes[a];
             r.x >= lo.x && r.x <= hi.x && r.y >= lo.y && r.y <= hi.y
@@ -218,42 +239,37 @@ impl Walls {
                 b,
                 f * Point2::new(gh.x[l], gh.y[l]),
                 f * Point2::new(gh.mirror_x[l], gh.mirror_y[l]),
+                f * Point2::new(gh.boundary_x[l], gh.boundary_y[l]),
+                f.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]),
             )
         };
         let m = &self.meetings;
-        let rescan = m.candidates.is_empty() && m.age == 0
-            || m.age >= MEET_SCAN_EVERY
-            || t < m.scanned_at
-            || m.covered.len() != n;
-        let candidates: Vec<usize> = if rescan {
-            (0..n)
-                .into_par_iter()
-                .filter(|&kg| {
-                    let (b, p, q) = world(kg);
-                    (0..solids.len()).any(|a| {
-                        a != b
-                            && (moving[a] || moving[b])
-                            && [p, q].iter().any(|r| {
-                                in_box(a, r)
-                                    && solids[a].solid.outline_distance_bound(&local(a, r))
-                                        <= 2.0 * support
-                            })
-                    })
-                })
-                .collect()
-        } else {
-            m.candidates.clone()
-        };
-        // Per candidate: covered, and (node, mirror centre, normal, moved by images).
-        type Met = (Point2<f64>, Point2<f64>, Vector2<f64>, bool);
-        let results: Vec<(bool, Option<Met>)> = candidates
-            .par_iter()
-            .map(|&kg| {
-                let b = self.owner[kg] as usize;
-                let gh = &solids[b].ghosts;
-                let l = kg - self.start[b];
-                let f = &frames[b];
-                let p = f * Point2::new(gh.x[l], gh.y[l]);
+        let rescan =
+            m.age == 0 || m.age >= MEET_SCAN_EVERY || t < m.scanned_at || m.covered.len() != n;
+        if rescan {
+            w.flag.resize(n, false);
+            w.flag.par_iter_mut().enumerate().for_each(|(kg, f)| {
+                let (b, p, q, _, _) = world(kg);
+                *f = (0..solids.len()).any(|a| {
+                    a != b
+                        && (moving[a] || moving[b])
+                        && [p, q].iter().any(|r| {
+                            in_box(a, r)
+                                && solids[a].solid.outline_distance_bound(&local(a, r))
+                                    <= 2.0 * support
+                        })
+                });
+            });
+            w.candidates.clear();
+            w.candidates.extend((0..n).filter(|&kg| w.flag[kg]));
+        }
+        w.results.clear();
+        w.results.resize(w.candidates.len(), (false, None));
+        w.results
+            .par_iter_mut()
+            .zip(w.candidates.par_iter())
+            .for_each(|(out, &kg)| {
+                let (b, p, q0, pb, nn) = world(kg);
                 let pairs = |a: usize| a != b && (moving[a] || moving[b]);
                 let covered = (0..solids.len()).any(|a| {
                     pairs(a)
@@ -261,10 +277,11 @@ impl Walls {
                         && in_box(a, &p)
                         && solids[a].solid.holds_node(&local(a, &p), self.dx)
                 });
+                *out = (covered, None);
                 if covered {
-                    return (true, None);
+                    return;
                 }
-                let mut q = f * Point2::new(gh.mirror_x[l], gh.mirror_y[l]);
+                let mut q = q0;
                 let mut imaged = false;
                 for _ in 0..=MAX_IMAGES {
                     let hit = (0..solids.len())
@@ -278,7 +295,8 @@ impl Walls {
                     imaged = true;
                 }
                 if imaged && (0..solids.len()).any(|a| inside(a, &q)) {
-                    return (true, None);
+                    out.0 = true;
+                    return;
                 }
                 let near = imaged
                     || (0..solids.len()).any(|a| {
@@ -286,89 +304,91 @@ impl Walls {
                             && in_box(a, &q)
                             && solids[a].solid.signed_distance(&local(a, &q)) < support
                     });
-                if !near {
-                    return (false, None);
+                if near {
+                    out.1 = Some(if imaged {
+                        (q, p + 0.5 * (q - p), (q - p).normalize(), true)
+                    } else {
+                        (q, pb, nn, false)
+                    });
                 }
-                if imaged {
-                    let mid = p + 0.5 * (q - p);
-                    (false, Some((q, mid, (q - p).normalize(), true)))
-                } else {
-                    let pb = f * Point2::new(gh.boundary_x[l], gh.boundary_y[l]);
-                    let nn = f.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]);
-                    (false, Some((q, pb, nn, false)))
-                }
-            })
-            .collect();
-        let mut covered = vec![false; n];
-        for (&kg, r) in candidates.iter().zip(&results) {
-            covered[kg] = r.0;
+            });
+        let mut m = std::mem::take(&mut self.meetings.covered);
+        m.clear();
+        m.resize(n, false);
+        for (&kg, r) in w.candidates.iter().zip(&w.results) {
+            m[kg] = r.0;
         }
         // Γ_s* of the met nodes over the uncovered ghosts of every solid near them.
-        let met: Vec<usize> = (0..candidates.len())
-            .filter(|&i| results[i].1.is_some())
-            .collect();
-        let (mx, my): (Vec<f64>, Vec<f64>) = met
-            .iter()
-            .map(|&i| {
-                let q = results[i].1.unwrap().0;
-                (q.x, q.y)
-            })
-            .unzip();
-        let lo = Point2::new(
-            mx.iter().copied().fold(f64::INFINITY, f64::min) - support,
-            my.iter().copied().fold(f64::INFINITY, f64::min) - support,
+        w.met.clear();
+        w.met
+            .extend((0..w.candidates.len()).filter(|&i| w.results[i].1.is_some()));
+        let (mut lo, mut hi) = (
+            Point2::new(f64::INFINITY, f64::INFINITY),
+            Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
         );
-        let hi = Point2::new(
-            mx.iter().copied().fold(f64::NEG_INFINITY, f64::max) + support,
-            my.iter().copied().fold(f64::NEG_INFINITY, f64::max) + support,
-        );
-        let (mut sx, mut sy) = (Vec::new(), Vec::new());
-        for (kg, &c) in covered.iter().enumerate() {
+        for &i in &w.met {
+            let q = w.results[i].1.map_or(Point2::origin(), |r| r.0);
+            lo = lo.inf(&q);
+            hi = hi.sup(&q);
+        }
+        let (lo, hi) = (lo.map(|v| v - support), hi.map(|v| v + support));
+        w.sx.clear();
+        w.sy.clear();
+        for (kg, &c) in m.iter().enumerate() {
             if !c {
-                let (_, p, _) = world(kg);
+                let (_, p, _, _, _) = world(kg);
                 if p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y {
-                    sx.push(p.x);
-                    sy.push(p.y);
+                    w.sx.push(p.x);
+                    w.sy.push(p.y);
                 }
             }
         }
-        let gamma = with_kernel!(self.kernel, self.h, |k| presence_at(
-            [&sx, &sy],
-            self.dx * self.dx,
-            &mx,
-            &my,
-            k
-        ));
-        let points: Vec<(usize, Point2<f64>)> = met
-            .iter()
-            .map(|&i| (candidates[i], world(candidates[i]).1))
-            .collect();
-        let m = &mut self.meetings;
-        m.covered = covered;
-        m.node.clear();
-        m.node.resize(n, None);
-        m.imaged = false;
-        if rescan {
-            m.candidates = candidates.clone();
-            m.age = 0;
-            m.scanned_at = t;
+        w.gamma.clear();
+        w.gamma.resize(w.met.len(), 0.0);
+        if !w.met.is_empty() {
+            w.grid.build(&w.sx, &w.sy, support);
+            let vol = self.dx * self.dx;
+            let (grid, results, met) = (&w.grid, &w.results, &w.met);
+            with_kernel!(self.kernel, self.h, |k| w
+                .gamma
+                .par_iter_mut()
+                .zip(met.par_iter())
+                .for_each(|(g, &i)| {
+                    let q = results[i].1.map_or(Point2::origin(), |r| r.0);
+                    let mut s = 0.0;
+                    grid.for_each_within(q.x, q.y, k.support(), |_, _, _, r2| s += k.w(r2));
+                    *g = s * vol;
+                }));
         }
-        m.age += 1;
-        for (k, &i) in met.iter().enumerate() {
-            let (q, boundary, normal, imaged) = results[i].1.unwrap();
-            let (kg, p) = points[k];
-            m.node[kg] = Some(Meeting {
+        let mt = &mut self.meetings;
+        mt.covered = m;
+        mt.node.clear();
+        mt.node.resize(n, None);
+        mt.imaged = false;
+        if rescan {
+            mt.age = 0;
+            mt.scanned_at = t;
+        }
+        mt.age += 1;
+        for (k, &i) in w.met.iter().enumerate() {
+            let Some((q, boundary, normal, imaged)) = w.results[i].1 else {
+                continue;
+            };
+            let kg = w.candidates[i];
+            let (_, p, _, _, _) = world(kg);
+            mt.node[kg] = Some(Meeting {
                 offset: p - q,
                 boundary,
                 normal,
-                gamma: gamma[k],
+                gamma: w.gamma[k],
             });
             if imaged {
-                m.imaged = true;
+                mt.imaged = true;
                 node_x[kg] = Periodicity::wrap(self.periodic.x, q.x);
                 node_y[kg] = Periodicity::wrap(self.periodic.y, q.y);
             }
         }
+        self.meetings.scratch = w;
     }
 
     /// Fills `self.states` with each solid's placement and kinematics at time `t`.
