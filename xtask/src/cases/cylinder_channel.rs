@@ -232,7 +232,16 @@ impl ValidationCase for CylinderChannel {
 /// `--set output.frames=None`, D/Δx = 10, this case's rules applied to loads.csv): St = 0.323
 /// (+7.6 %, 8 periods in the last 3 s, their spread 2 %), smoothed C_D,max 2.97 and C_L,max
 /// 0.73, mean C_D 2.80: the street is regular, its frequency 8 % high at this resolution
-/// (not gated at 10); D/Δx = 20 (≈ 70 min) still not run.
+/// (not gated at 10).
+///
+/// Full tier (2026-12-25, `MAREA_VALIDATE_MAX_DIVISIONS=20 target/release/xtask validate
+/// --tier full --only cylinder_channel_re100`, this case's own rules; 547 s and 4 471 s on 2
+/// cores): St 0.2885 (−3.8 %) / 0.2984 (−0.5 %, passes) at D/Δx = 10 / 20, 8 periods in the
+/// window at both; C_D,max 3.41 / 3.69 (benchmark 3.22–3.24; mean C_D 2.66 / 3.38); C_L,max
+/// smoothed 0.70 / 1.09, raw 0.85 / 1.34 (benchmark 0.99–1.01); energy residual 2.7e-6 /
+/// 2.2e-6. (The St of 0.323 above came from the marea run's loads.csv sampled every 0.01 s;
+/// the validation samples its own history.) C_D,max converges from below onto the benchmark
+/// and passes it by 14 % at 20: not gated, the figure to watch at D/Δx = 40.
 pub struct CylinderChannelRe100;
 
 /// Benchmark 2D-2 (Schäfer & Turek 1996, Table 4): the middles of the bounds.
