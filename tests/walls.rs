@@ -678,3 +678,18 @@ fn a_moving_solid_beside_a_still_one_sees_it() {
         "{v_fixed} {v_held}"
     );
 }
+
+/// The flap of `cases/wave_flap.ron` rolling (its wave maker's motion) in the 1 m flume
+/// without wall contact keeps every particle out of the floor and the flap for 3 s
+/// (checked every 0.01 s). Before moving solids saw the still ones, a particle was inside a
+/// wall at t = 2.67 s here (this test, run on the old ghosts), and in `wave_flap` at
+/// h/Δx = 10 one went through the floor and left the domain at t = 9.46 s.
+#[test]
+fn a_rolling_flap_keeps_the_fluid_out_of_the_walls() {
+    let case = short_flume(
+        "WaveMaker(kind: Flap(hinge: (0.0, 0.0)), height: 0.0496, period: 1.2, depth: 0.4, ramp: 2.4)",
+    );
+    let (p, speed) = probe_means(case, 2.5, 3.0);
+    eprintln!("rolling flap: probes {p:.1?} Pa, max speed {speed:.3e} m/s");
+    assert!(speed < 1.0, "max speed {speed} m/s");
+}
