@@ -34,24 +34,21 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-#[test]
-fn an_open_channel_step_allocates_nothing_in_steady_state() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/open_channel.ron");
-    let mut case = Case::load(path).unwrap();
-    for (k, v) in [("resolution", "10"), ("end_time", "100")] {
-        case.set(k, v).unwrap();
-    }
+/// Held for the whole body of each test here: the counter is global, so one test's set-up
+/// must not count in the other's steps (the two ran in parallel and the open channel counted
+/// 8 of the flap's allocations).
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// The allocations of `steps` steps of `case` (outputs off) after it has run to `warm` (s).
+/// The steps run inside a pool: called from outside, each parallel loop injects a job into
+/// rayon's global queue, whose blocks (crossbeam-deque's Injector) are allocated as jobs come
+/// (measured: 108 allocations over 200 steps of the closed hydrostatic tank, all there); from a
+/// worker thread the jobs go to its own deque.
+fn allocations_over(case: Case, warm: f64, steps: usize) -> u64 {
     let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
-    // The steps run inside a pool: called from outside, each parallel loop injects a job into
-    // rayon's global queue, whose blocks (crossbeam-deque's Injector) are allocated as jobs
-    // come (measured: 108 allocations over 200 steps of the closed hydrostatic tank, all
-    // there); from a worker thread the jobs go to its own deque.
     let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
-    let steps = 200;
-    let n = pool.install(|| {
-        // Two passes of the channel (L/U = 2 s at ≈ 1.4 ms a step): the buffers and the
-        // fluid have reached their largest sizes.
-        while sim.time() < 4.0 {
+    pool.install(|| {
+        while sim.time() < warm {
             sim.step().unwrap();
         }
         let before = ALLOCATIONS.load(Ordering::Relaxed);
@@ -59,7 +56,21 @@ fn an_open_channel_step_allocates_nothing_in_steady_state() {
             sim.step().unwrap();
         }
         ALLOCATIONS.load(Ordering::Relaxed) - before
-    });
+    })
+}
+
+#[test]
+fn an_open_channel_step_allocates_nothing_in_steady_state() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/open_channel.ron");
+    let mut case = Case::load(path).unwrap();
+    for (k, v) in [("resolution", "10"), ("end_time", "100")] {
+        case.set(k, v).unwrap();
+    }
+    // Two passes of the channel (L/U = 2 s at ≈ 1.4 ms a step): the buffers and the fluid
+    // have reached their largest sizes.
+    let steps = 200;
+    let n = allocations_over(case, 4.0, steps);
     println!("{n} allocations over {steps} steps");
     assert_eq!(
         n, 0,
@@ -73,25 +84,15 @@ fn an_open_channel_step_allocates_nothing_in_steady_state() {
 /// step allocates nothing once they have grown.
 #[test]
 fn a_flap_beside_a_floor_allocates_nothing_in_steady_state() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/wave_flap.ron");
     let mut case = Case::load(path).unwrap();
     for (k, v) in [("resolution", "6"), ("end_time", "100")] {
         case.set(k, v).unwrap();
     }
-    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    // Past the wave maker's ramp (2.4 s): the flap rolls at its full stroke.
     let steps = 100;
-    let n = pool.install(|| {
-        // Past the wave maker's ramp (2.4 s): the flap rolls at its full stroke.
-        while sim.time() < 3.0 {
-            sim.step().unwrap();
-        }
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
-        for _ in 0..steps {
-            sim.step().unwrap();
-        }
-        ALLOCATIONS.load(Ordering::Relaxed) - before
-    });
+    let n = allocations_over(case, 3.0, steps);
     println!("{n} allocations over {steps} steps");
     assert_eq!(n, 0, "{n} allocations over {steps} steps of the flap");
 }

@@ -225,14 +225,16 @@ pub fn presence_at<K: Kernel>(
     grid.build(sources[0], sources[1], kernel.support());
     (0..x.len())
         .into_par_iter()
-        .map(|k| {
-            let mut s = 0.0;
-            grid.for_each_within(x[k], y[k], kernel.support(), |_, _, _, r2| {
-                s += kernel.w(r2)
-            });
-            s * vol
-        })
+        .map(|k| presence_in(&grid, vol, x[k], y[k], kernel))
         .collect()
+}
+
+/// Σ_σ W(r − r_σ) V_σ at the node r = (`x`, `y`) over the ghosts σ in `grid` (built with a
+/// cell of at least the kernel support), each of volume `vol`: one node of [`presence_at`].
+pub fn presence_in<K: Kernel>(grid: &PointGrid, vol: f64, x: f64, y: f64, kernel: &K) -> f64 {
+    let mut s = 0.0;
+    grid.for_each_within(x, y, kernel.support(), |_, _, _, r2| s += kernel.w(r2));
+    s * vol
 }
 
 /// The fields of every ghost of a set, as a structure of arrays (SPEC §4, items 1–4).

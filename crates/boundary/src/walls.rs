@@ -21,7 +21,9 @@ use nalgebra::{Isometry2, Point2, Vector2};
 use rayon::prelude::*;
 
 use crate::BoundaryError;
-use crate::fields::{MirrorParams, WallMotion, ghost_presence, ghost_state, presence_at};
+use crate::fields::{
+    MirrorParams, WallMotion, ghost_presence, ghost_state, presence_at, presence_in,
+};
 use crate::geometry::Solid;
 use crate::ghosts::{GhostSet, Lattice};
 use crate::interpolation::MlsAccumulator;
@@ -230,6 +232,7 @@ impl Walls {
                 solids[a].solid.contains(&q) && solids[a].solid.signed_distance(&q) < -tol
             }
         };
+        // Ghost kg's solid, its position and its set-up node, in the fluid frame.
         let world = |kg: usize| {
             let b = self.owner[kg] as usize;
             let gh = &solids[b].ghosts;
@@ -239,8 +242,6 @@ impl Walls {
                 b,
                 f * Point2::new(gh.x[l], gh.y[l]),
                 f * Point2::new(gh.mirror_x[l], gh.mirror_y[l]),
-                f * Point2::new(gh.boundary_x[l], gh.boundary_y[l]),
-                f.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]),
             )
         };
         let m = &self.meetings;
@@ -249,7 +250,7 @@ impl Walls {
         if rescan {
             w.flag.resize(n, false);
             w.flag.par_iter_mut().enumerate().for_each(|(kg, f)| {
-                let (b, p, q, _, _) = world(kg);
+                let (b, p, q) = world(kg);
                 *f = (0..solids.len()).any(|a| {
                     a != b
                         && (moving[a] || moving[b])
@@ -269,7 +270,7 @@ impl Walls {
             .par_iter_mut()
             .zip(w.candidates.par_iter())
             .for_each(|(out, &kg)| {
-                let (b, p, q0, pb, nn) = world(kg);
+                let (b, p, q0) = world(kg);
                 let pairs = |a: usize| a != b && (moving[a] || moving[b]);
                 let covered = (0..solids.len()).any(|a| {
                     pairs(a)
@@ -308,6 +309,9 @@ impl Walls {
                     out.1 = Some(if imaged {
                         (q, p + 0.5 * (q - p), (q - p).normalize(), true)
                     } else {
+                        let (gh, l, f) = (&solids[b].ghosts, kg - self.start[b], &frames[b]);
+                        let pb = f * Point2::new(gh.boundary_x[l], gh.boundary_y[l]);
+                        let nn = f.rotation * Vector2::new(gh.normal_x[l], gh.normal_y[l]);
                         (q, pb, nn, false)
                     });
                 }
@@ -336,7 +340,7 @@ impl Walls {
         w.sy.clear();
         for (kg, &c) in m.iter().enumerate() {
             if !c {
-                let (_, p, _, _, _) = world(kg);
+                let (_, p, _) = world(kg);
                 if p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y {
                     w.sx.push(p.x);
                     w.sy.push(p.y);
@@ -355,9 +359,7 @@ impl Walls {
                 .zip(met.par_iter())
                 .for_each(|(g, &i)| {
                     let q = results[i].1.map_or(Point2::origin(), |r| r.0);
-                    let mut s = 0.0;
-                    grid.for_each_within(q.x, q.y, k.support(), |_, _, _, r2| s += k.w(r2));
-                    *g = s * vol;
+                    *g = presence_in(grid, vol, q.x, q.y, k);
                 }));
         }
         let mt = &mut self.meetings;
@@ -375,7 +377,7 @@ impl Walls {
                 continue;
             };
             let kg = w.candidates[i];
-            let (_, p, _, _, _) = world(kg);
+            let (_, p, _) = world(kg);
             mt.node[kg] = Some(Meeting {
                 offset: p - q,
                 boundary,
