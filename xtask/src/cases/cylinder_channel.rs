@@ -239,8 +239,13 @@ impl ValidationCase for CylinderChannel {
 /// cores): St 0.2885 (−3.8 %) / 0.2984 (−0.5 %, passes) at D/Δx = 10 / 20, 8 periods in the
 /// window at both; C_D,max 3.41 / 3.69 (benchmark 3.22–3.24; mean C_D 2.66 / 3.38); C_L,max
 /// smoothed 0.70 / 1.09, raw 0.85 / 1.34 (benchmark 0.99–1.01); energy residual 2.7e-6 /
-/// 2.2e-6. The `marea run` above gave St 0.323 for the same scene at D/Δx = 10; the gap is
-/// not explained (not the energy output: a 0.5 s run with and without it is bit-identical).
+/// 2.2e-6. The `marea run` above gave St 0.323 for the same scene at D/Δx = 10. Explained
+/// (2026-12-25): both are this scene, reproducible (rerun: 0.3228 / 0.2885 again); over the
+/// first second their cylinder loads agree to 13 digits (the two sample at 0.01 s, one at
+/// k · 0.01, the other at k · 8/800, so a step length differs in its last bit) and the
+/// round-off difference grows into another shedding state (mean C_D 2.80 against 2.66).
+/// At D/Δx = 10 the measured St is therefore uncertain by ±6 % (0.289–0.323); whether the
+/// D/Δx = 20 figure is as sensitive has not been measured (two 75-min runs).
 /// C_D,max converges from below onto the benchmark
 /// and passes it by 14 % at 20: not gated, the figure to watch at D/Δx = 40.
 pub struct CylinderChannelRe100;
