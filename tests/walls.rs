@@ -693,3 +693,38 @@ fn a_rolling_flap_keeps_the_fluid_out_of_the_walls() {
     eprintln!("rolling flap: probes {p:.1?} Pa, max speed {speed:.3e} m/s");
     assert!(speed < 1.0, "max speed {speed} m/s");
 }
+
+/// The confined dam break of `cases/dam_break_energy.ron` at Re = 1000 and H/Δx = 50: the
+/// surge runs up the right wall at t √(g/H) ≈ 3. With the plain mirror-node fit
+/// (`numerics.mirror_fit_bounded=false`) the fit extrapolated the run-up sheet's disorder
+/// into the ghosts, one particle on the wall's face was crushed to 1.31 ρ0 at t = 0.751 s and
+/// the density guard (±30 %) stopped the run (ρ ∈ [0.87, 1.20] ρ0 and 8.8 m/s before it;
+/// the full tier's `completed_re1000` ledger entry). With bounded fits the run-up stays
+/// within ±10 % (measured [0.943, 1.076] ρ0, 4.2 m/s; without the half-range margin of
+/// `BOUND_MARGIN` it was [0.978, 1.026]).
+#[test]
+fn a_run_up_along_a_wall_stays_weakly_compressible() {
+    let mut case = Case::load(workspace().join("cases/dam_break_energy.ron")).unwrap();
+    for (k, v) in [
+        ("physics.nu", "1.4557e-3"),
+        ("resolution", "50"),
+        ("end_time", "0.8"),
+        ("output.energy", "None"),
+        ("numerics.mirror_fit_bounded", "true"),
+    ] {
+        case.set(k, v).unwrap();
+    }
+    let mut sim = Simulation::new(case.build().unwrap(), false).unwrap();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    while sim.time() < 0.8 - 1e-12 {
+        let t = (sim.time() + 0.01).min(0.8);
+        sim.advance_to(t)
+            .unwrap_or_else(|e| panic!("stopped near t = {t} s: {e}"));
+        for &r in &sim.fluid().particles().rho {
+            lo = lo.min(r);
+            hi = hi.max(r);
+        }
+    }
+    eprintln!("run-up at Re = 1000, H/Δx = 50: ρ ∈ [{lo:.1}, {hi:.1}] kg/m³ to t = 0.8 s");
+    assert!(lo > 900.0 && hi < 1100.0, "ρ ∈ [{lo}, {hi}]");
+}

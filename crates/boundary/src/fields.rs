@@ -61,7 +61,8 @@ pub struct MirrorParams {
     pub gravity: Vector2<f64>,
     /// Wall condition of the viscous mirror.
     pub slip: SlipCondition,
-    /// Interpolation thresholds (empty support, MLS conditioning).
+    /// Interpolation thresholds (empty support, MLS conditioning) and whether the fits are
+    /// bounded.
     pub interpolation: InterpolationParams,
     /// Γ* + Γ_s* at or above which the support counts as full of fluid, χ = 1 (default 0.95;
     /// see [`presence_factor`]).

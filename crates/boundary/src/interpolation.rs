@@ -35,8 +35,34 @@
 //!   may raise it for the ghosts (`numerics.mirror_fit_min_det`, via
 //!   [`crate::Walls::set_fit_min_det`]): thin films in corners need 3 · 10⁻³
 //!   (docs/DESIGN_NOTES.md, "The conditioning threshold of the mirror nodes' MLS fit").
+//!
+//! # Bounded fits
+//!
+//! With [`InterpolationParams::bounded`] each MLS value β₀ is kept within [lo − m R,
+//! hi + m R], lo and hi the smallest and largest value of its field among the neighbours in
+//! the support, R = hi − lo and m = [`BOUND_MARGIN`] = ½: the local-extremum bound of Barth &
+//! Jespersen's limiter (1989, AIAA 89-0366) applied to the fit's value, widened so that the
+//! fit may still extrapolate to the boundary of the fluid. β₀ = Σ_j ψ_j f_j with Σ_j ψ_j = 1,
+//! so a fit whose weights have Λ = Σ_j |ψ_j| ≤ 2 cannot leave that interval; on a lattice
+//! (Gaussian, h/Δx = 1.33) Λ is 1.77 at a node on a flat edge of the fluid and 2.00 at the
+//! vertex of a right-angle corner, 2.8 half a spacing outside a flat edge and 3–5 one to two
+//! spacings beyond a film two particles thick. Smooth data are left alone (a linear field
+//! sampled over a support extends over a range several times what an extrapolation by a
+//! spacing adds); what is cut is the case of a mirror node beside a film one or two
+//! particles thick or a spray particle on a wall: det A / Γ*³ passes the threshold while the
+//! fit's slope across the film is the particles' disorder, and the fit carries it a spacing
+//! or more beyond them into the ghosts' pressure and velocity (docs/DESIGN_NOTES.md,
+//! "Bounded mirror-node fits"). The gradients are the fit's, unchanged. An option of the
+//! walls' mirror nodes (`numerics.mirror_fit_bounded`, default off); probes and the open
+//! sections use the plain fit.
 
 use marea_kernels::Kernel;
+
+/// How far a bounded fit may go beyond its neighbours' values, as a fraction m of their range
+/// (see the module docs, "Bounded fits"): β₀ ∈ [lo − m (hi − lo), hi + m (hi − lo)]. ½ is
+/// the interval of the weights' Σ|ψ_j| ≤ 2, which a node on the fluid's edge or at a
+/// right-angle corner's vertex meets.
+pub const BOUND_MARGIN: f64 = 0.5;
 
 /// Which interpolation gave the values (see the module docs, "Criteria").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -57,6 +83,10 @@ pub struct InterpolationParams {
     pub min_gamma: f64,
     /// MLS is used when det A / Γ*³ is at least this, Shepard otherwise. Default 10⁻³.
     pub min_det_ratio: f64,
+    /// Whether each MLS value is kept within the range of its field among the neighbours,
+    /// widened by [`BOUND_MARGIN`] of it on each side (see the module docs, "Bounded fits").
+    /// Default `false`: the plain fit.
+    pub bounded: bool,
 }
 
 impl Default for InterpolationParams {
@@ -64,6 +94,7 @@ impl Default for InterpolationParams {
         Self {
             min_gamma: 1e-3,
             min_det_ratio: 1e-3,
+            bounded: false,
         }
     }
 }
@@ -122,6 +153,11 @@ pub struct MlsAccumulator<'k, K: Kernel, const N: usize> {
     a: [f64; 6],
     /// b for each field: [Σ w f, Σ w q_x f, Σ w q_y f].
     b: [[f64; 3]; N],
+    /// Smallest and largest value of each field among the neighbours added.
+    lo: [f64; N],
+    hi: [f64; N],
+    /// Whether `lo` and `hi` are kept (see [`MlsAccumulator::tracking_range`]).
+    track: bool,
     count: usize,
 }
 
@@ -136,6 +172,9 @@ impl<'k, K: Kernel, const N: usize> MlsAccumulator<'k, K, N> {
             inv_h: 1.0 / kernel.h(),
             a: [0.0; 6],
             b: [[0.0; 3]; N],
+            lo: [f64::INFINITY; N],
+            hi: [f64::NEG_INFINITY; N],
+            track: true,
             count: 0,
         }
     }
@@ -148,6 +187,16 @@ impl<'k, K: Kernel, const N: usize> MlsAccumulator<'k, K, N> {
     /// The kernel's support radius (m): the caller's search radius.
     pub fn support(&self) -> f64 {
         self.kernel.support()
+    }
+
+    /// Whether the accumulator keeps each field's range among its neighbours, which a
+    /// bounded fit needs ([`InterpolationParams::bounded`]; on by default). A caller that
+    /// never bounds its fits may turn it off to save the comparisons; `finish` then leaves
+    /// the values unbounded whatever `params.bounded` says.
+    #[inline]
+    pub fn tracking_range(mut self, on: bool) -> Self {
+        self.track = on;
+        self
     }
 
     /// Adds a fluid particle at (x_j, y_j) (m) of volume V_j (m²) with field values `f`.
@@ -178,6 +227,12 @@ impl<'k, K: Kernel, const N: usize> MlsAccumulator<'k, K, N> {
             b[0] += w * fj;
             b[1] += wx * fj;
             b[2] += wy * fj;
+        }
+        if self.track {
+            for ((lo, hi), &fj) in self.lo.iter_mut().zip(self.hi.iter_mut()).zip(f) {
+                *lo = lo.min(fj);
+                *hi = hi.max(fj);
+            }
         }
         self.count += 1;
     }
@@ -226,6 +281,12 @@ impl<'k, K: Kernel, const N: usize> MlsAccumulator<'k, K, N> {
                 *v = (c0 * b[0] + c1 * b[1] + c2 * b[2]) * inv;
                 gr[0] = (c1 * b[0] + d11 * b[1] + d12 * b[2]) * inv * inv_h;
                 gr[1] = (c2 * b[0] + d12 * b[1] + d22 * b[2]) * inv * inv_h;
+            }
+            if params.bounded && self.track {
+                for ((v, lo), hi) in out.value.iter_mut().zip(&self.lo).zip(&self.hi) {
+                    let w = BOUND_MARGIN * (hi - lo);
+                    *v = v.clamp(*lo - w, *hi + w);
+                }
             }
         } else {
             out.method = Method::Shepard;

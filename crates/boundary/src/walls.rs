@@ -422,6 +422,12 @@ impl Walls {
         self.params.interpolation.min_det_ratio = min_det_ratio;
     }
 
+    /// Whether the mirror nodes' MLS fits are clamped to the range of their neighbours'
+    /// values, for every solid ([`crate::InterpolationParams::bounded`]; default `false`).
+    pub fn set_fit_bounded(&mut self, bounded: bool) {
+        self.params.interpolation.bounded = bounded;
+    }
+
     /// The ghost velocity of the continuity equation for every solid, those already added
     /// and those added later (default [`crate::DivergenceMirror::Mirror`], SPEC §4).
     pub fn set_divergence_mirror(&mut self, d: crate::DivergenceMirror) {
@@ -740,7 +746,8 @@ impl Walls {
                 inactive(g);
                 return;
             }
-            let mut acc = MlsAccumulator::<K, 4>::new(k, nx, ny);
+            let mut acc = MlsAccumulator::<K, 4>::new(k, nx, ny)
+                .tracking_range(self.params.interpolation.bounded);
             view.for_each_near_node(kg, |pj, dx, dy| {
                 acc.add_offset(dx, dy, pj.vol, &[c02 * (pj.rho - rho0), pj.u, pj.v, 0.0]);
             });

@@ -193,3 +193,93 @@ fn shepard_sum_is_one_in_the_bulk_and_half_at_a_flat_free_surface() {
     assert_eq!(corner.method, Method::Mls);
     assert!(corner.det_ratio > 10.0 * p.min_det_ratio);
 }
+
+/// A bounded fit (`InterpolationParams::bounded`) keeps each value within the range of its
+/// field among the neighbours in the support, widened by `BOUND_MARGIN` (½) of it on each
+/// side: a thin, disordered film (one row of particles and two of a second, the state of a
+/// trough's film in a wall corner) extrapolated to nodes one to two spacings beyond it passes the
+/// conditioning test (det A / Γ*³ ≥ 10⁻³) yet the plain fit leaves that interval; the
+/// bounded one does not. Inside the neighbours' hull a linear field is reproduced by both to
+/// round-off, and so is one extrapolated to the edge of a half-plane.
+#[test]
+fn a_bounded_fit_stays_within_its_neighbours_range() {
+    let k = Gaussian::new(1.33 * DX);
+    let plain = InterpolationParams {
+        bounded: false,
+        ..InterpolationParams::default()
+    };
+    let bounded = InterpolationParams {
+        bounded: true,
+        ..InterpolationParams::default()
+    };
+    let mut r = Lcg(11);
+    let mut film = Vec::new();
+    // One row of particles (a film on a floor) and two of a second row.
+    let mut noisy = |x: f64, y: f64, film: &mut Vec<(f64, f64, f64, [f64; 1])>| {
+        let x = (x + 0.15 * (2.0 * r.next() - 1.0)) * DX;
+        let y = (y + 0.1 * (2.0 * r.next() - 1.0)) * DX;
+        // A pressure of 1 with ±20 % particle noise.
+        let p = 1.0 + 0.2 * (2.0 * r.next() - 1.0);
+        film.push((x, y, DX * DX, [p]));
+    };
+    for i in -6..=6 {
+        noisy(i as f64, 0.5, &mut film);
+    }
+    noisy(-1.7, 1.5, &mut film);
+    noisy(2.2, 1.5, &mut film);
+    let m = marea_boundary::interpolation::BOUND_MARGIN;
+    let mut outside = 0;
+    let nodes = [
+        (0.0, 1.5 * DX),
+        (0.0, 2.5 * DX),
+        (0.013, 2.0 * DX),
+        (-0.02, 2.5 * DX),
+        (0.0, -DX),
+        (0.01, -1.5 * DX),
+    ];
+    for node in nodes {
+        let (lo, hi) = film
+            .iter()
+            .filter(|f| (f.0 - node.0).hypot(f.1 - node.1) < k.support())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, f| {
+                (a.0.min(f.3[0]), a.1.max(f.3[0]))
+            });
+        let (lo, hi) = (lo - m * (hi - lo), hi + m * (hi - lo));
+        let a = interpolate(&k, node.0, node.1, film.clone(), &plain);
+        let b = interpolate(&k, node.0, node.1, film.clone(), &bounded);
+        assert_eq!(a.method, Method::Mls, "{node:?}: {a:?}");
+        assert_eq!(b.method, Method::Mls);
+        assert!(
+            b.value[0] >= lo - 1e-12 && b.value[0] <= hi + 1e-12,
+            "{node:?}: {} not in [{lo}, {hi}]",
+            b.value[0]
+        );
+        if a.value[0] < lo || a.value[0] > hi {
+            outside += 1;
+        } else {
+            assert_eq!(a.value[0], b.value[0]);
+        }
+        assert_eq!(a.gradient, b.gradient);
+    }
+    assert!(
+        outside >= 1,
+        "the plain fit left the interval at {outside} of {} nodes",
+        nodes.len()
+    );
+    // Inside the hull of a disordered half-plane, and at its edge, a linear field is exact
+    // either way.
+    let (x, y) = lower_half_lattice(0.3, 5);
+    for p in [plain, bounded] {
+        for (px, py) in [(0.004, -0.007), (0.0, 0.0)] {
+            let it = x
+                .iter()
+                .zip(&y)
+                .map(|(&a, &b)| (a, b, DX * DX, linear(a, b)));
+            let r = interpolate(&k, px, py, it, &p);
+            let exact = linear(px, py);
+            for f in 0..3 {
+                assert!((r.value[f] - exact[f]).abs() < 1e-12 * exact[f].abs().max(1.0));
+            }
+        }
+    }
+}

@@ -800,6 +800,7 @@ impl Prepared {
             let mut w = marea_boundary::Walls::new(fluid.config());
             w.set_contact(case.numerics.wall_contact);
             w.set_fit_min_det(case.numerics.mirror_fit_min_det);
+            w.set_fit_bounded(case.numerics.mirror_fit_bounded);
             let origin = nalgebra::Point2::new(self.lattice_origin[0], self.lattice_origin[1]);
             for (k, s) in self.solids.into_iter().enumerate() {
                 if let Some((body, start)) = s.body.clone() {

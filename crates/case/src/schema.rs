@@ -269,6 +269,17 @@ pub struct Numerics {
     /// "The conditioning threshold of the mirror nodes' MLS fit").
     #[serde(default = "default_mirror_fit_min_det")]
     pub mirror_fit_min_det: f64,
+    /// Whether the ghosts' mirror-node fits are bounded: each MLS value kept within its
+    /// field's range among the fluid neighbours of the node, widened by half that range on
+    /// each side (`marea_boundary::InterpolationParams::bounded`; a Barth & Jespersen 1989
+    /// bound, beyond the thesis). Default `false` (the plain fit of Marrone et al. 2011).
+    /// Beside a film one or two particles thick or a spray particle on a wall the plain fit
+    /// extrapolates the particles' disorder into the ghosts and can crush a particle past the
+    /// density guard in a run-up or an impact; bounded, it cannot. It also changes the wall
+    /// pressure elsewhere (`dam_break`'s plateau at H/Δx = 25: 2.8 % → 15.9 %), which is why
+    /// it is an option (docs/DESIGN_NOTES.md, "Bounded mirror-node fits").
+    #[serde(default)]
+    pub mirror_fit_bounded: bool,
     /// Whether particle shifting carries each particle's velocity and density to its shifted
     /// position by the first-order Taylor correction u ← u + (∇u) δr, ρ ← ρ + ∇ρ · δr
     /// (`marea_fluid::shifting::carried_fields`); default `false`, which keeps them, as Sun

@@ -5,7 +5,7 @@ use crate::schema::{Case, Kernel};
 use std::path::PathBuf;
 
 /// The keys [`Case::set`] accepts (`constants.NAME` for any constant name).
-pub const SET_KEYS: [&str; 31] = [
+pub const SET_KEYS: [&str; 32] = [
     "resolution",
     "resolution.divisions",
     "resolution.length",
@@ -25,6 +25,7 @@ pub const SET_KEYS: [&str; 31] = [
     "numerics.max_density_deviation",
     "numerics.density_gradient",
     "numerics.mirror_fit_min_det",
+    "numerics.mirror_fit_bounded",
     "numerics.shifting_carries_fields",
     "numerics.viscous_term",
     "output.energy",
@@ -126,6 +127,7 @@ impl Case {
                 }
             }
             "numerics.wall_contact" => self.numerics.wall_contact = boolean()?,
+            "numerics.mirror_fit_bounded" => self.numerics.mirror_fit_bounded = boolean()?,
             "numerics.viscous_term" => {
                 self.numerics.viscous_term = match value {
                     "MonaghanGingold" => crate::schema::ViscousTermChoice::MonaghanGingold,
@@ -310,7 +312,7 @@ fn example(key: &str) -> &'static str {
         | "output.checkpoint" => "None",
         "numerics.kernel" => "WendlandC2",
         "output.frame_format" => "Binary",
-        "numerics.wall_contact" => "true",
+        "numerics.wall_contact" | "numerics.mirror_fit_bounded" => "true",
         "numerics.shifting_carries_fields" => "true",
         "numerics.viscous_term" => "CentralSmooth",
         "numerics.ghost_divergence" => "Wall",
