@@ -17,6 +17,17 @@
 //!
 //! The thesis' own figures (ch. 7) are not in the excerpt we hold (it stops at p. 30), so
 //! the split itself is reported, not compared; the set-up is CASES.md's "to confirm".
+//!
+//! The case file bounds the mirror-node fits (`numerics.mirror_fit_bounded`). Full tier at
+//! H/Δx = 50 (2026-12-25, `MAREA_VALIDATE_MAX_DIVISIONS=50 cargo xtask validate --tier full
+//! --only dam_break_energy`, 185 s on 2 cores): both Reynolds numbers complete (with the
+//! plain fit Re = 1000 stopped at t = 0.73–0.75 s, a particle on the right wall's face
+//! crushed past the ±30 % density guard); residual 2.2e-4 / 4.8e-4; δ share 2.6 % / 18.3 %
+//! of the loss, its ratio to H/Δx = 25 0.77 / 0.79 (plain fit: 1.35 at Re = 100). These were
+//! the two entries of this case's known-failure ledger; 100 and 200 have not been run.
+//! Quick tier: the ratio at Re = 1000 (H/Δx = 20 against 10) is 0.95 against 0.33 with the
+//! plain fit, because the coarse run's δ share fell from 60 % to 20 % of the loss (the plain
+//! fit's crushed particles fed the δ-term), not because the fine one's rose (19.6 → 18.9 %).
 
 use super::energy_budget::{RESIDUAL_GATE, budget_run, residual_max};
 use crate::metric::{Bound, Metric};
@@ -104,19 +115,6 @@ impl ValidationCase for DamBreakEnergy {
             Tier::Quick => vec![20],
             Tier::Full => vec![50, 100, 200],
         }
-    }
-
-    fn known_failures(&self) -> &'static [(&'static str, &'static str)] {
-        &[
-            (
-                "delta_share_ratio_re100",
-                "full tier, H/Δx = 50 against 25: the δ share of the loss rises by 1.35× at                  Re = 100 (it falls 0.81× from 10 to 20, and 0.58× at Re = 1000 from 25 to                  50); at Re = 100 δ takes only ≈ 3 % of the loss, so the ratio compares small                  numbers — open: run 100 and 200 to see the trend",
-            ),
-            (
-                "completed_re1000",
-                "full tier, H/Δx = 50, Re = 1000: the impact on the right wall compresses one                  particle to 1.38 ρ0 at t = 0.73 s (t √(g/H) = 3.0) and the density guard                  (±30 %) stops the run; the inviscid dam break at the same resolution                  completes — open: the viscous ghost layer at the impact corner",
-            ),
-        ]
     }
 
     fn run(&self, tier: Tier, divisions: u32) -> anyhow::Result<Run> {
