@@ -1138,6 +1138,23 @@ fn mirror_fit_threshold_out_of_range_is_refused() {
     }
 }
 
+/// Bounded mirror-node fits are off by default and `--set` turns them on; a value that is
+/// not a boolean is refused, naming the field.
+#[test]
+fn bounded_mirror_fits_are_an_option_off_by_default() {
+    let mut c = load("hydrostatic.ron");
+    assert!(!c.numerics.mirror_fit_bounded);
+    c.set("numerics.mirror_fit_bounded", "true").unwrap();
+    assert!(c.numerics.mirror_fit_bounded);
+    let e = c
+        .set("numerics.mirror_fit_bounded", "yes")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("numerics.mirror_fit_bounded"), "{e}");
+    // The file that takes it says so.
+    assert!(load("dam_break_energy.ron").numerics.mirror_fit_bounded);
+}
+
 /// A gauge mounted on a solid that does not exist is refused, naming the field, the value
 /// and the solids there are.
 #[test]
