@@ -422,8 +422,9 @@ impl Walls {
         self.params.interpolation.min_det_ratio = min_det_ratio;
     }
 
-    /// Whether the mirror nodes' MLS fits are clamped to the range of their neighbours'
-    /// values, for every solid ([`crate::InterpolationParams::bounded`]; default `false`).
+    /// Whether the mirror nodes' MLS fits are bounded by their neighbours' values (the
+    /// range widened by [`crate::interpolation::BOUND_MARGIN`] of it on each side), for
+    /// every solid ([`crate::InterpolationParams::bounded`]; default `false`).
     pub fn set_fit_bounded(&mut self, bounded: bool) {
         self.params.interpolation.bounded = bounded;
     }
