@@ -243,9 +243,16 @@ impl ValidationCase for CylinderChannel {
 /// (2026-12-25): both are this scene, reproducible (rerun: 0.3228 / 0.2885 again); over the
 /// first second their cylinder loads agree to 13 digits (the two sample at 0.01 s, one at
 /// k · 0.01, the other at k · 8/800, so a step length differs in its last bit) and the
-/// round-off difference grows into another shedding state (mean C_D 2.80 against 2.66).
-/// At D/Δx = 10 the measured St is therefore uncertain by ±6 % (0.289–0.323); whether the
-/// D/Δx = 20 figure is as sensitive has not been measured (two 75-min runs).
+/// round-off difference grows into another state (mean C_D 2.80 against 2.66; the
+/// validation's run ends with 8 621 particles, the `marea run` with 8 775, whose mass falls
+/// 1.8 % during the start-up, 1.5–3.5 s, and is then steady to ±0.1 %). A third run, with
+/// `output.probes=0.005` (so other step lengths before each output), gives St 0.3204, a
+/// fourth with 0.02 gives 0.3198, both ending with 8 785 / 8 774 particles: the validation's
+/// run is the odd one, with 1.7 % less fluid; its particle count follows the others' to
+/// within 5 up to t = 3 s (a scratch test printing it), so the difference builds up later
+/// (a void in the wake is a guess; its frames are not written). At D/Δx = 10 the measured St
+/// is therefore uncertain by ±6 % (0.289–0.323); whether the D/Δx = 20 figure is as
+/// sensitive has not been measured (two 75-min runs).
 /// C_D,max converges from below onto the benchmark
 /// and passes it by 14 % at 20: not gated, the figure to watch at D/Δx = 40.
 pub struct CylinderChannelRe100;
