@@ -554,7 +554,8 @@ impl OpenBoundaries {
                     // Interpolation at the mirror node (fluid side).
                     let fit = if view.has_fluid_near_node(kg) {
                         let [nx, ny] = view.node(kg);
-                        let mut acc = MlsAccumulator::<K, 3>::new(k, nx, ny);
+                        // The plain fit: no range to keep.
+                        let mut acc = MlsAccumulator::<K, 3>::new(k, nx, ny).tracking_range(false);
                         view.for_each_near_node(kg, |pj, dx, dy| {
                             acc.add_offset(dx, dy, pj.vol, &[c02 * (pj.rho - c.rho0), pj.u, pj.v]);
                         });
