@@ -24,7 +24,10 @@
 //! plain fit Re = 1000 stopped at t = 0.73–0.75 s, a particle on the right wall's face
 //! crushed past the ±30 % density guard); residual 2.2e-4 / 4.8e-4; δ share 2.6 % / 18.3 %
 //! of the loss, its ratio to H/Δx = 25 0.77 / 0.79 (plain fit: 1.35 at Re = 100). These were
-//! the two entries of this case's known-failure ledger; 100 and 200 have not been run.
+//! the two entries of this case's known-failure ledger. H/Δx = 100 (the same command with
+//! `MAREA_VALIDATE_MAX_DIVISIONS=100`, 787 s): both complete, residual 5.7e-5 / 3.2e-4, δ
+//! share 2.1 % / 11.2 %, ratios 0.80 / 0.61; the δ share falls with Δx at both (3.4 → 2.6 →
+//! 2.1 % and 23 → 18 → 11 % from H/Δx = 25 to 100). 200 has not been run (≈ 3.5 h).
 //! Quick tier: the ratio at Re = 1000 (H/Δx = 20 against 10) is 0.95 against 0.33 with the
 //! plain fit, because the coarse run's δ share fell from 60 % to 20 % of the loss (the plain
 //! fit's crushed particles fed the δ-term), not because the fine one's rose (19.6 → 18.9 %).
